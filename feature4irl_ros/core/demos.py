@@ -1,0 +1,181 @@
+"""Validated, immutable demonstration trajectories: the input of selection and IRL."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+class DemonstrationError(ValueError):
+    """Demonstration data that cannot be used (shape, NaN, empty, ...); the message names the fix."""
+
+
+def _frozen_float_array(values: ArrayLike, *, name: str, ndim: int) -> FloatArray:
+    array = np.array(values, dtype=np.float64, copy=True)
+    if array.ndim != ndim:
+        raise DemonstrationError(f"{name} must be {ndim}-D, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        bad = np.argwhere(~np.isfinite(array))[0]
+        raise DemonstrationError(
+            f"{name} contains a non-finite value at index {tuple(int(i) for i in bad)}: "
+            "drop or repair that sample before building demonstrations"
+        )
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One trajectory.
+
+    states: ``(T, d)`` observations s_0..s_(T-1) (s_0 = state after reset).
+    actions: ``(T, m)`` action taken *in* state s_t, or ``(0, m)``/``None`` when unknown. A final state
+        with no action (the state an episode ended in) may be included in ``states``; then
+        ``actions`` has ``T - 1`` rows.
+    rewards: ``(len(actions),)`` true rewards of those actions, or ``None`` when unknown.
+    """
+
+    states: FloatArray
+    actions: FloatArray | None = None
+    rewards: FloatArray | None = None
+    terminated: bool = False
+    truncated: bool = False
+    metadata: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        states = _frozen_float_array(self.states, name="states", ndim=2)
+        if states.shape[0] == 0:
+            raise DemonstrationError("an episode has no states: remove empty episodes")
+        if states.shape[1] == 0:
+            raise DemonstrationError("states have zero width: the state vector must have d >= 1 entries")
+        object.__setattr__(self, "states", states)
+        if self.actions is not None:
+            actions = np.asarray(self.actions, dtype=np.float64)
+            if actions.ndim == 1:
+                actions = actions[:, None]
+            actions = _frozen_float_array(actions, name="actions", ndim=2)
+            if actions.shape[0] not in (states.shape[0], states.shape[0] - 1):
+                raise DemonstrationError(
+                    f"actions have {actions.shape[0]} rows for {states.shape[0]} states: "
+                    "expected one action per state, or one fewer (final state without action)"
+                )
+            object.__setattr__(self, "actions", actions)
+        if self.rewards is not None:
+            rewards = _frozen_float_array(self.rewards, name="rewards", ndim=1)
+            expected = self.actions.shape[0] if self.actions is not None else None
+            if expected is not None and rewards.shape[0] != expected:
+                raise DemonstrationError(
+                    f"rewards have {rewards.shape[0]} entries for {expected} actions: one reward per action"
+                )
+            object.__setattr__(self, "rewards", rewards)
+        object.__setattr__(self, "metadata", dict(self.metadata))
+
+    @property
+    def length(self) -> int:
+        """Number of states T."""
+        return int(self.states.shape[0])
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.states.shape[1])
+
+    @property
+    def true_return(self) -> float:
+        """Sum of true rewards, NaN when rewards are unknown."""
+        return float(np.sum(self.rewards)) if self.rewards is not None else float("nan")
+
+
+@dataclass(frozen=True)
+class Demonstrations:
+    """An immutable, non-empty set of episodes with one state size ``d``.
+
+    ``state_names`` defaults to ``s0..s(d-1)``; ``env_id`` may be empty for data from a robot bag.
+    """
+
+    episodes: tuple[Episode, ...]
+    state_names: tuple[str, ...] = ()
+    env_id: str = ""
+    metadata: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        episodes = tuple(self.episodes)
+        if not episodes:
+            raise DemonstrationError("no episodes: demonstrations need at least one complete episode")
+        for index, episode in enumerate(episodes):
+            if not isinstance(episode, Episode):
+                raise DemonstrationError(f"episode {index} is a {type(episode).__name__}, not an Episode")
+        dims = sorted({episode.state_dim for episode in episodes})
+        if len(dims) != 1:
+            raise DemonstrationError(
+                f"episodes have mixed state sizes {dims}: all states must have the same length "
+                "(pick one state topic/layout per demonstration set)"
+            )
+        object.__setattr__(self, "episodes", episodes)
+        names = tuple(self.state_names) or tuple(f"s{i}" for i in range(dims[0]))
+        if len(names) != dims[0]:
+            raise DemonstrationError(f"{len(names)} state names for states of size {dims[0]}")
+        object.__setattr__(self, "state_names", names)
+        object.__setattr__(self, "metadata", dict(self.metadata))
+
+    @classmethod
+    def from_arrays(
+        cls,
+        states: Sequence[ArrayLike],
+        actions: Sequence[ArrayLike] | None = None,
+        rewards: Sequence[ArrayLike] | None = None,
+        *,
+        state_names: Sequence[str] = (),
+        env_id: str = "",
+    ) -> Demonstrations:
+        """Build from per-episode arrays (``states[i]`` of shape ``(T_i, d)``)."""
+        episodes = []
+        for i, s in enumerate(states):
+            episodes.append(
+                Episode(
+                    states=np.asarray(s),
+                    actions=None if actions is None else np.asarray(actions[i]),
+                    rewards=None if rewards is None else np.asarray(rewards[i]),
+                )
+            )
+        return cls(tuple(episodes), tuple(state_names), env_id)
+
+    def __len__(self) -> int:
+        return len(self.episodes)
+
+    def __iter__(self) -> Iterator[Episode]:
+        return iter(self.episodes)
+
+    @property
+    def state_dim(self) -> int:
+        return self.episodes[0].state_dim
+
+    @property
+    def lengths(self) -> NDArray[np.int64]:
+        """``(n_episodes,)`` number of states per episode."""
+        return np.array([episode.length for episode in self.episodes], dtype=np.int64)
+
+    @property
+    def total_states(self) -> int:
+        return int(self.lengths.sum())
+
+    def all_states(self) -> FloatArray:
+        """``(sum T_i, d)`` all states stacked in episode order."""
+        return np.concatenate([episode.states for episode in self.episodes], axis=0)
+
+    def episode_index(self) -> NDArray[np.int64]:
+        """``(sum T_i,)`` episode number of every row of :meth:`all_states`."""
+        return np.repeat(np.arange(len(self.episodes)), self.lengths)
+
+    def true_returns(self) -> FloatArray:
+        """``(n_episodes,)`` true returns (NaN where rewards are unknown)."""
+        return np.array([episode.true_return for episode in self.episodes], dtype=np.float64)
+
+    def combine(self, other: Demonstrations) -> Demonstrations:
+        """Concatenate two sets with the same state size (names/env id of ``self`` are kept)."""
+        return Demonstrations(self.episodes + other.episodes, self.state_names, self.env_id, self.metadata)

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Sets everything up (tools/setup.sh) and runs the checks: ruff, mypy, then pytest.
+# Extra arguments go to pytest, e.g. `bash tools/test.sh -m "not slow"`.
+set -euo pipefail
+repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+bash "$repo/tools/setup.sh"
+cd "$repo"
+vbin="$repo/.venv/bin"
+echo "[test] ruff" >&2
+"$vbin/ruff" check feature4irl_ros tests benchmarks examples
+echo "[test] mypy" >&2
+"$vbin/mypy"
+echo "[test] pytest" >&2
+set +e
+"$vbin/python" -m pytest "$@"
+rc=$?
+set -e
+if [[ $rc -eq 5 ]]; then
+  echo "[test] pytest collected no tests: that is a failure here" >&2
+  exit 1
+fi
+exit $rc
