@@ -1,0 +1,68 @@
+"""The per-task settings table (``data/tasks.json``), keyed by gymnasium id.
+
+Tasks not in the table still work: :func:`task_settings` returns generic defaults derived from the
+environment's spaces, so nothing here is required to run on a new gymnasium id.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import json
+from importlib import resources
+from typing import Any
+
+import gymnasium as gym
+
+
+@functools.cache
+def _table() -> dict[str, Any]:
+    text = resources.files("feature4irl_ros").joinpath("data/tasks.json").read_text()
+    table: dict[str, Any] = json.loads(text)
+    table.pop("_comment", None)
+    return table
+
+
+def known_tasks() -> list[str]:
+    """Gymnasium ids that have an entry in the table."""
+    return sorted(_table())
+
+
+def is_discrete(env_id: str) -> bool:
+    """True when the env's action space is ``Discrete`` (PPO learner), False for ``Box`` (SAC)."""
+    env = make_env(env_id)
+    try:
+        return isinstance(env.action_space, gym.spaces.Discrete)
+    finally:
+        env.close()
+
+
+def make_env(env_id: str, **kwargs: Any) -> gym.Env:
+    """``gym.make`` with an error that says how to list valid ids."""
+    try:
+        return gym.make(env_id, **kwargs)
+    except gym.error.Error as error:
+        raise ValueError(
+            f"unknown or unusable gymnasium id '{env_id}': {error}. "
+            f"Tasks with tuned settings: {', '.join(known_tasks())}"
+        ) from error
+
+
+def task_settings(env_id: str) -> dict[str, Any]:
+    """A deep copy of the settings for ``env_id`` (generic defaults for ids not in the table)."""
+    table = _table()
+    if env_id in table:
+        return copy.deepcopy(table[env_id])
+    discrete = is_discrete(env_id)
+    algo = "ppo" if discrete else "sac"
+    return {
+        "state_names": [],
+        "threshold": None,
+        "expert": {"algo": algo, "total_timesteps": 100000, "normalize": False, "hyperparams": {},
+                   "benchmark_min_mean": None},
+        "irl": {"algo": algo, "num_trajectories": 100, "epochs": 100, "learning_rate": 0.2,
+                "learning_decay": 0.97, "paper_timesteps_per_epoch": 100000, "gamma": 0.99, "n_envs": 4,
+                "batch_size": 64, "net_arch": [64, 64]},
+        "features": {},
+        "paper_results": {},
+    }
