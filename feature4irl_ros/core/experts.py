@@ -1,0 +1,257 @@
+"""Expert policies trained on the true reward, and in-process demonstration rollouts.
+
+An expert is an SB3 model (PPO or SAC, per the task table's ``expert`` section) plus, when the task
+uses observation normalisation, the frozen ``VecNormalize`` statistics applied whenever it acts.
+SB3 ``.zip`` files contain pickles: :meth:`ExpertPolicy.load` only loads a path it is given
+explicitly and, when an expected SHA-256 is given, verifies it before unpickling anything.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import pickle
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import NDArray
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.vec_env import VecNormalize
+
+from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.core.tasks import make_env, task_settings
+
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
+# Seeds of held-out evaluation episodes start here; training and demonstration seeds stay below it.
+EVAL_SEED_BASE = 1_000_000
+DEFAULT_CACHE = Path(__file__).resolve().parents[2] / ".cache" / "experts"
+
+
+def sha256_of(path: Path) -> str:
+    """Hex SHA-256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _schedule(value: Any) -> Any:
+    """rl-zoo style ``"lin_0.001"`` → linear schedule from 0.001 to 0; numbers pass through."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+class ExpertPolicy:
+    """An SB3 policy with optional frozen observation normalisation.
+
+    ``act(obs)`` takes ``(N, d)`` raw observations and returns ``(N,)`` discrete or ``(N, m)`` continuous actions.
+    """
+
+    def __init__(self, model: BaseAlgorithm, obs_rms: Any | None = None, clip_obs: float = 10.0,
+                 epsilon: float = 1e-8) -> None:
+        self.model = model
+        self.obs_rms = obs_rms
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+
+    @property
+    def observation_space(self) -> gym.Space:
+        space = self.model.observation_space
+        assert space is not None
+        return space
+
+    @property
+    def action_space(self) -> gym.Space:
+        space = self.model.action_space
+        assert space is not None
+        return space
+
+    def normalize(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
+        if self.obs_rms is None:
+            return obs
+        scaled = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
+        return np.clip(scaled, -self.clip_obs, self.clip_obs)
+
+    def act(self, obs: NDArray[np.float64], *, deterministic: bool = True) -> NDArray[Any]:
+        actions, _ = self.model.predict(self.normalize(np.asarray(obs, dtype=np.float64)), deterministic=deterministic)
+        return np.asarray(actions)
+
+    def save(self, directory: Path) -> Path:
+        """Writes ``policy.zip`` (+ ``obs_rms.pkl``) into ``directory``; returns the zip path."""
+        directory.mkdir(parents=True, exist_ok=True)
+        self.model.save(directory / "policy.zip")
+        if self.obs_rms is not None:
+            with open(directory / "obs_rms.pkl", "wb") as handle:
+                pickle.dump({"mean": self.obs_rms.mean, "var": self.obs_rms.var, "clip_obs": self.clip_obs}, handle)
+        return directory / "policy.zip"
+
+    @classmethod
+    def load(cls, policy_path: Path | str, *, algo: str = "auto", expected_sha256: str | None = None,
+             obs_rms_path: Path | str | None = None) -> ExpertPolicy:
+        """Loads an SB3 zip from an explicit path (pickle inside: only load files you trust).
+
+        ``obs_rms_path`` defaults to ``obs_rms.pkl`` beside the zip when that file exists.
+        """
+        path = Path(policy_path)
+        if not path.is_file():
+            raise FileNotFoundError(f"policy file '{path}' not found: pass the path of an SB3 .zip policy")
+        if expected_sha256 and sha256_of(path) != expected_sha256.lower():
+            raise ValueError(f"policy file '{path}' has SHA-256 {sha256_of(path)}, expected {expected_sha256}: "
+                             "the file changed or is not the one you meant; refusing to unpickle it")
+        model = _load_model(path, algo)
+        rms_path = Path(obs_rms_path) if obs_rms_path else path.with_name("obs_rms.pkl")
+        obs_rms = None
+        clip = 10.0
+        if rms_path.is_file():
+            with open(rms_path, "rb") as handle:
+                stats = pickle.load(handle)
+            obs_rms = _RunningStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
+            clip = float(stats.get("clip_obs", 10.0))
+        return cls(model, obs_rms, clip)
+
+
+@dataclass
+class _RunningStats:
+    mean: NDArray[np.float64]
+    var: NDArray[np.float64]
+
+
+def _load_model(path: Path, algo: str) -> BaseAlgorithm:
+    names = [algo] if algo != "auto" else list(ALGORITHMS)
+    errors = []
+    for name in names:
+        if name not in ALGORITHMS:
+            raise ValueError(f"unknown algo '{name}': choose one of auto, {', '.join(ALGORITHMS)}")
+        try:
+            return ALGORITHMS[name].load(path, device="cpu")
+        except Exception as error:  # SB3 raises various types for a zip of another algorithm
+            errors.append(f"{name}: {error}")
+    raise ValueError(f"'{path}' is not a loadable SB3 policy ({'; '.join(errors)})")
+
+
+def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = None, progress: bool = False,
+                 overrides: dict[str, Any] | None = None) -> ExpertPolicy:
+    """Trains PPO/SAC on the true reward with the task table's ``expert`` hyperparameters."""
+    import torch
+
+    torch.set_num_threads(1)
+    settings = task_settings(env_id)["expert"]
+    hyper = {**settings.get("hyperparams", {}), **(overrides or {})}
+    n_envs = int(hyper.pop("n_envs", 1))
+    algo = settings["algo"]
+    venv = make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    if settings.get("normalize"):
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=float(hyper.get("gamma", 0.99)))
+    kwargs = {key: _schedule(value) for key, value in hyper.items()}
+    model = ALGORITHMS[algo]("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **kwargs)
+    model.learn(total_timesteps=int(total_timesteps or settings["total_timesteps"]), progress_bar=progress)
+    obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
+    clip = venv.clip_obs if isinstance(venv, VecNormalize) else 10.0
+    return ExpertPolicy(model, obs_rms, clip)
+
+
+def evaluate_policy_true_reward(policy: ExpertPolicy, env_id: str, *, n_episodes: int = 100,
+                                seed_base: int = EVAL_SEED_BASE, deterministic: bool = True) -> NDArray[np.float64]:
+    """``(n_episodes,)`` true returns on held-out reset seeds ``seed_base + i``."""
+    demos = rollout_demonstrations(policy, env_id, n_episodes=n_episodes, seed=seed_base, deterministic=deterministic)
+    return demos.true_returns()
+
+
+def rollout_demonstrations(policy: ExpertPolicy | Callable[[NDArray[np.float64]], NDArray[Any]], env_id: str, *,
+                           n_episodes: int, seed: int, deterministic: bool = False,
+                           batch: int = 16) -> Demonstrations:
+    """Runs ``n_episodes`` episodes with reset seeds ``seed, seed+1, ...`` in-process.
+
+    Up to ``batch`` episodes run side by side so the policy sees one ``(batch, d)`` call per step; the
+    result does not depend on ``batch`` for a deterministic policy. Stochastic actions come from
+    torch's generator seeded with ``seed``. Each Episode holds every observation including the final
+    one, and one action/reward per step, the layout the bag reader produces from a recording.
+    """
+    import torch
+
+    if n_episodes < 1:
+        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+    names = tuple(task_settings(env_id).get("state_names") or ())
+    envs = [make_env(env_id) for _ in range(min(batch, n_episodes))]
+    finished: dict[int, Episode] = {}
+    # slot -> (episode index, states, actions, rewards)
+    running: dict[int, tuple[int, list[NDArray[np.float64]], list[NDArray[np.float64]], list[float]]] = {}
+    next_episode = 0
+
+    def start(slot: int) -> None:
+        nonlocal next_episode
+        obs, _ = envs[slot].reset(seed=seed + next_episode)
+        envs[slot].action_space.seed(seed + next_episode)
+        running[slot] = (next_episode, [np.asarray(obs, dtype=np.float64)], [], [])
+        next_episode += 1
+
+    # fork_rng: seeding for this rollout must not disturb the caller's torch generator.
+    with torch.random.fork_rng():
+        torch.manual_seed(seed)
+        try:
+            for slot in range(len(envs)):
+                start(slot)
+            while running:
+                slots = sorted(running)
+                obs_batch = np.stack([running[slot][1][-1] for slot in slots])
+                if isinstance(policy, ExpertPolicy):
+                    actions = policy.act(obs_batch, deterministic=deterministic)
+                else:
+                    actions = np.asarray(policy(obs_batch))
+                for slot, action in zip(slots, actions, strict=True):
+                    index, states, acts, rewards = running[slot]
+                    obs, reward, terminated, truncated, _ = envs[slot].step(action)
+                    acts.append(np.atleast_1d(np.asarray(action, dtype=np.float64)))
+                    rewards.append(float(reward))
+                    states.append(np.asarray(obs, dtype=np.float64))
+                    if terminated or truncated:
+                        finished[index] = Episode(states=np.array(states), actions=np.array(acts),
+                                                  rewards=np.array(rewards), terminated=bool(terminated),
+                                                  truncated=bool(truncated),
+                                                  metadata={"episode": index, "reset_seed": seed + index})
+                        del running[slot]
+                        if next_episode < n_episodes:
+                            start(slot)
+        finally:
+            for env in envs:
+                env.close()
+    episodes = tuple(finished[i] for i in range(n_episodes))
+    if len(names) != episodes[0].state_dim:
+        names = ()
+    return Demonstrations(episodes, names, env_id)
+
+
+def cached_expert(env_id: str, *, seed: int = 0, cache_dir: Path | None = None, progress: bool = False) -> ExpertPolicy:
+    """A true-reward expert for ``env_id``, trained once and kept under ``.cache/experts/`` (gitignored)."""
+    directory = (cache_dir or DEFAULT_CACHE) / f"{env_id}-seed{seed}"
+    zip_path = directory / "policy.zip"
+    if zip_path.is_file():
+        return ExpertPolicy.load(zip_path, algo=task_settings(env_id)["expert"]["algo"])
+    start = time.perf_counter()
+    policy = train_expert(env_id, seed=seed, progress=progress)
+    train_s = time.perf_counter() - start
+    tmp = directory.with_name(directory.name + ".tmp")
+    policy.save(tmp)
+    returns = evaluate_policy_true_reward(policy, env_id, n_episodes=20)
+    (tmp / "stats.json").write_text(json.dumps({"env_id": env_id, "seed": seed, "train_s": train_s,
+                                                "eval_episodes": 20, "mean": float(returns.mean()),
+                                                "std": float(returns.std())}, indent=2))
+    if directory.exists():  # another process won the race; use theirs
+        return ExpertPolicy.load(zip_path)
+    tmp.rename(directory)
+    return ExpertPolicy.load(zip_path, algo=task_settings(env_id)["expert"]["algo"])
+
+
+def make_env_for(env_id: str) -> gym.Env:
+    """Alias of :func:`feature4irl_ros.core.tasks.make_env` for callers of this module."""
+    return make_env(env_id)
