@@ -78,21 +78,9 @@ msgs_src="$repo/msg_defs/feature4irl_msgs"
 msgs_hash="$(hash_of "$msgs_src/package.xml" "$msgs_src/CMakeLists.txt" "$msgs_src"/msg/*.msg)"
 if [[ "$(cat "$venv/.stamp-msgs" 2>/dev/null)" != "$msgs_hash" ]] \
    || ! "$vpy" -c 'import feature4irl_msgs.msg' >/dev/null 2>&1; then
-  build="$repo/build/feature4irl_msgs"
-  rm -rf "$build"
-  mkdir -p "$build"
-  say "building feature4irl_msgs (log: $log_dir/msgs-build.log)"
-  # AMENT_PREFIX_PATH/CMAKE_PREFIX_PATH only for this build: the venv is the ROS prefix.
-  if ! ( cd "$build" \
-         && AMENT_PREFIX_PATH="$venv" CMAKE_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH" \
-            cmake "$msgs_src" -DCMAKE_INSTALL_PREFIX="$venv" -DPython3_EXECUTABLE="$vpy" \
-                  -DBUILD_TESTING=OFF -DCMAKE_BUILD_TYPE=Release \
-         && AMENT_PREFIX_PATH="$venv" PATH="$venv/bin:$PATH" make -j"$(nproc)" \
-         && make install ) >"$log_dir/msgs-build.log" 2>&1; then
-    grep -E -B2 -A8 'CMake Error|error:|Error [0-9]|\*\*\*' "$log_dir/msgs-build.log" | head -n 60 >&2 || true
-    tail -n 20 "$log_dir/msgs-build.log" >&2
-    die "building msg_defs/feature4irl_msgs failed: the cmake/compiler error is above (full log: $log_dir/msgs-build.log)"
-  fi
+  say "building feature4irl_msgs (log: $repo/build/feature4irl_msgs.log)"
+  bash "$repo/tools/build_msgs.sh" "$msgs_src" "$repo/build/feature4irl_msgs" "$venv" \
+    || die "building msg_defs/feature4irl_msgs failed: the cmake/compiler error is above"
   if ! "$vpy" -c 'from feature4irl_msgs.msg import RewardWeights' 2>"$log_dir/msgs-import.log"; then
     cat "$log_dir/msgs-import.log" >&2
     die "feature4irl_msgs built but does not import from $vpy"
