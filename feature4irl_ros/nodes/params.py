@@ -1,0 +1,91 @@
+"""Typed ``declare_parameter`` with descriptors, validated at start-up and on every set.
+
+(Lead's note to helper NODES: the selector/irl nodes import ``ParamSpec`` and ``declare_validated``;
+keep these names and semantics; extend freely.)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+
+class ParameterError(ValueError):
+    """An invalid parameter value at start-up; the message names the parameter and the valid values."""
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: name, typed default (its type is the parameter's type), help text, constraints."""
+
+    name: str
+    default: Any
+    description: str
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: Sequence[str] | None = None
+
+    def check(self, value: Any) -> str | None:
+        """Reason the value is invalid, or None."""
+        if self.choices is not None and value not in self.choices:
+            return f"'{self.name}' must be one of {', '.join(self.choices)}, got '{value}'"
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if self.minimum is not None and value < self.minimum:
+                return f"'{self.name}' must be >= {self.minimum}, got {value}"
+            if self.maximum is not None and value > self.maximum:
+                return f"'{self.name}' must be <= {self.maximum}, got {value}"
+            if value != value:  # NaN
+                return f"'{self.name}' must be a number, got NaN"
+        return None
+
+    def descriptor(self, read_only: bool) -> ParameterDescriptor:
+        descriptor = ParameterDescriptor(description=self.description, read_only=read_only)
+        if isinstance(self.default, bool):
+            return descriptor
+        if isinstance(self.default, int) and (self.minimum is not None or self.maximum is not None):
+            descriptor.integer_range = [IntegerRange(from_value=int(self.minimum if self.minimum is not None else -2**62),
+                                                     to_value=int(self.maximum if self.maximum is not None else 2**62),
+                                                     step=0)]
+        elif isinstance(self.default, float) and (self.minimum is not None or self.maximum is not None):
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=float(self.minimum if self.minimum is not None else -1e300),
+                to_value=float(self.maximum if self.maximum is not None else 1e300), step=0.0)]
+        return descriptor
+
+
+def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequence[str] = ()) -> dict[str, Any]:
+    """Declares every spec, checks the start-up values (raises :class:`ParameterError`) and installs a
+    set-callback that rejects invalid values with the reason (the node keeps running).
+
+    Returns a dict that always holds the current value of every parameter.
+    """
+    values: dict[str, Any] = {}
+    by_name = {spec.name: spec for spec in specs}
+    for spec in specs:
+        value = node.declare_parameter(spec.name, spec.default, spec.descriptor(spec.name in read_only)).value
+        problem = spec.check(value)
+        if problem:
+            raise ParameterError(f"invalid parameter {problem} ({spec.description})")
+        values[spec.name] = value
+
+    def on_set(params: list[Parameter]) -> SetParametersResult:
+        for param in params:
+            spec = by_name.get(param.name)
+            if spec is None:
+                continue
+            problem = spec.check(param.value)
+            if problem:
+                node.get_logger().warning(f"rejected parameter change: {problem}")
+                return SetParametersResult(successful=False, reason=problem)
+        for param in params:
+            if param.name in by_name:
+                values[param.name] = param.value
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    return values
