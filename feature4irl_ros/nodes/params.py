@@ -48,9 +48,9 @@ class ParamSpec:
         if isinstance(self.default, bool):
             return descriptor
         if isinstance(self.default, int) and (self.minimum is not None or self.maximum is not None):
-            descriptor.integer_range = [IntegerRange(from_value=int(self.minimum if self.minimum is not None else -2**62),
-                                                     to_value=int(self.maximum if self.maximum is not None else 2**62),
-                                                     step=0)]
+            low = int(self.minimum) if self.minimum is not None else -(2**62)
+            high = int(self.maximum) if self.maximum is not None else 2**62
+            descriptor.integer_range = [IntegerRange(from_value=low, to_value=high, step=0)]
         elif isinstance(self.default, float) and (self.minimum is not None or self.maximum is not None):
             descriptor.floating_point_range = [FloatingPointRange(
                 from_value=float(self.minimum if self.minimum is not None else -1e300),
