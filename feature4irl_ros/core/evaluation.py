@@ -1,0 +1,200 @@
+"""Rollouts, feature expectations and true-reward evaluation of IRL policies.
+
+Seed ranges (explicit so they can never overlap):
+
+- demonstrations: reset seeds ``[0, EVAL_SEED_BASE)`` (the expert module uses ``seed + i``);
+- test episodes: ``EVAL_SEED_BASE + i`` for ``i < MAX_EVAL_EPISODES`` — the same 10 initial
+  conditions for every method and run, so results compare;
+- IRL training and rollout seeds: ``[TRAIN_SEED_LOW, TRAIN_SEED_HIGH)``, derived from the run seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.core.reward_wrapper import FeatureFunction
+from feature4irl_ros.core.tasks import make_env, task_settings
+
+FloatArray = NDArray[np.float64]
+Policy = Callable[[FloatArray], NDArray[np.generic]]
+
+EVAL_SEED_BASE = 1_000_000
+MAX_EVAL_EPISODES = 1_000
+N_TEST_EPISODES = 10
+TRAIN_SEED_LOW = 10_000_000
+TRAIN_SEED_HIGH = 2**31 - 1
+
+
+def eval_seeds(n: int = N_TEST_EPISODES) -> list[int]:
+    """Reset seeds of the ``n`` held-out test episodes."""
+    if not 1 <= n <= MAX_EVAL_EPISODES:
+        raise ValueError(f"number of test episodes must be in 1..{MAX_EVAL_EPISODES}, got {n}")
+    return [EVAL_SEED_BASE + i for i in range(n)]
+
+
+def train_seeds(run_seed: int, *tags: int, n: int = 1) -> list[int]:
+    """``n`` reproducible seeds in ``[TRAIN_SEED_LOW, TRAIN_SEED_HIGH)`` for ``(run_seed, *tags)``."""
+    words = np.random.SeedSequence([int(run_seed), *map(int, tags)]).generate_state(n, dtype=np.uint64)
+    return [int(TRAIN_SEED_LOW + w % (TRAIN_SEED_HIGH - TRAIN_SEED_LOW)) for w in words]
+
+
+def check_disjoint_from_eval(demos: Demonstrations) -> None:
+    """Raise when a demonstration was recorded from a test initial condition (leaks the test set)."""
+    test = set(range(EVAL_SEED_BASE, EVAL_SEED_BASE + MAX_EVAL_EPISODES))
+    for index, episode in enumerate(demos):
+        seed = episode.metadata.get("reset_seed")
+        if seed is not None and int(seed) in test:
+            raise ValueError(f"demonstration episode {index} used reset seed {seed}, a test seed "
+                             f"[{EVAL_SEED_BASE}, {EVAL_SEED_BASE + MAX_EVAL_EPISODES}): record demos with other seeds")
+
+
+def model_policy(model: object, *, deterministic: bool) -> Policy:
+    """Wrap an SB3 model's ``predict`` as ``(N, d) obs → (N, ...) actions``."""
+    predict = model.predict  # type: ignore[attr-defined]
+
+    def act(obs: FloatArray) -> NDArray[np.generic]:
+        actions, _ = predict(obs, deterministic=deterministic)
+        return np.asarray(actions)
+
+    return act
+
+
+def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8) -> Demonstrations:
+    """One full episode per reset seed, ``n_parallel`` envs stepped as a batch (one policy call per step).
+
+    Every episode runs to its end, so short episodes are not over-represented. Episodes hold all states
+    including the final one, the actions and the true rewards.
+    """
+    if len(seeds) == 0:
+        raise ValueError("no seeds given: pass one reset seed per episode to collect")
+    n_slots = max(1, min(int(n_parallel), len(seeds)))
+    envs = [make_env(env_id) for _ in range(n_slots)]
+    queue = list(seeds)[::-1]
+    finished: dict[int, Episode] = {}
+    order = {seed: i for i, seed in enumerate(seeds)}
+    slots: list[dict | None] = [None] * n_slots
+    try:
+        def start(slot: int) -> None:
+            seed = queue.pop()
+            obs, _ = envs[slot].reset(seed=int(seed))
+            slots[slot] = {"seed": seed, "states": [np.asarray(obs, dtype=np.float64)], "actions": [], "rewards": []}
+
+        for slot in range(n_slots):
+            start(slot)
+        while any(s is not None for s in slots):
+            active = [i for i, s in enumerate(slots) if s is not None]
+            obs = np.stack([slots[i]["states"][-1] for i in active])  # type: ignore[index]
+            actions = policy(obs)
+            for row, slot in enumerate(active):
+                record = slots[slot]
+                assert record is not None
+                action = actions[row]
+                next_obs, reward, terminated, truncated, _ = envs[slot].step(action)
+                record["actions"].append(np.atleast_1d(np.asarray(action, dtype=np.float64)))
+                record["rewards"].append(float(reward))
+                record["states"].append(np.asarray(next_obs, dtype=np.float64))
+                if terminated or truncated:
+                    finished[order[record["seed"]]] = Episode(
+                        states=np.array(record["states"]), actions=np.array(record["actions"]),
+                        rewards=np.array(record["rewards"]), terminated=bool(terminated), truncated=bool(truncated),
+                        metadata={"reset_seed": int(record["seed"])})
+                    slots[slot] = None
+                    if queue:
+                        start(slot)
+    finally:
+        for env in envs:
+            env.close()
+    names = tuple(task_settings(env_id).get("state_names") or ())
+    episodes = tuple(finished[i] for i in range(len(seeds)))
+    if len(names) != episodes[0].state_dim:
+        names = ()
+    return Demonstrations(episodes, names, env_id)
+
+
+def feature_expectations(features: FeatureFunction, demos: Demonstrations, *,
+                         gamma: float | None = None) -> FloatArray:
+    """``(k,)`` mean over episodes of ``Σ_t γ^t φ(s_t)`` over all states (γ = 1 when ``gamma`` is None)."""
+    if int(features.state_dim) != demos.state_dim:
+        raise ValueError(f"feature set {features.id[:12]} expects states of size {features.state_dim}, "
+                         f"the trajectories have {demos.state_dim}: use features selected for this task")
+    phi = np.asarray(features(demos.all_states()), dtype=np.float64)
+    if gamma is not None:
+        steps = np.concatenate([np.arange(length) for length in demos.lengths])
+        phi = phi * (float(gamma) ** steps)[:, None]
+    sums = np.zeros((len(demos), phi.shape[1]))
+    np.add.at(sums, demos.episode_index(), phi)
+    return sums.mean(axis=0)
+
+
+@dataclass(frozen=True)
+class EvalResult:
+    """True-reward returns of a policy on explicit reset seeds."""
+
+    returns: FloatArray
+    seeds: tuple[int, ...]
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.returns))
+
+    @property
+    def std(self) -> float:
+        return float(np.std(self.returns))
+
+
+def evaluate_policy(policy: Policy, env_id: str, *, n_episodes: int = N_TEST_EPISODES,
+                    n_parallel: int = 10) -> tuple[EvalResult, Demonstrations]:
+    """Run ``policy`` with the TRUE env reward on the held-out test seeds; returns and the episodes."""
+    seeds = eval_seeds(n_episodes)
+    episodes = collect_episodes(policy, env_id, seeds, n_parallel=n_parallel)
+    return EvalResult(episodes.true_returns(), tuple(seeds)), episodes
+
+
+def projection_2d(expert_states: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(mean (d,), scale (d,), axes (d, 2))``: PCA of the z-scored expert states, top two components.
+
+    States are z-scored with the expert mean/std (std 0 → 1) so units do not pick the axes.
+    """
+    mean = expert_states.mean(axis=0)
+    scale = expert_states.std(axis=0)
+    scale = np.where(scale > 1e-12, scale, 1.0)
+    z = (expert_states - mean) / scale
+    if z.shape[1] == 1:
+        return mean, scale, np.array([[1.0, 0.0]])
+    _, _, vt = np.linalg.svd(z - z.mean(axis=0), full_matrices=False)
+    axes = vt[:2].T
+    return mean, scale, axes
+
+
+def wasserstein_2d(expert_states: FloatArray, learner_states: FloatArray, *, max_points: int = 1000,
+                   seed: int = 0) -> float:
+    """Exact 1-Wasserstein distance (Euclidean cost) between expert and learner states in 2-D.
+
+    Projection: :func:`projection_2d` fitted on the expert states only, applied to both sets. Each set
+    is subsampled (seeded) to ``n = min(max_points, len(expert), len(learner))`` points; with equal
+    uniform weights the optimal transport plan is a permutation, solved exactly by
+    ``scipy.optimize.linear_sum_assignment``.
+    """
+    from scipy.optimize import linear_sum_assignment
+    from scipy.spatial.distance import cdist
+
+    expert_states = np.asarray(expert_states, dtype=np.float64)
+    learner_states = np.asarray(learner_states, dtype=np.float64)
+    if expert_states.shape[1] != learner_states.shape[1]:
+        raise ValueError(f"expert states have {expert_states.shape[1]} entries, learner states "
+                         f"{learner_states.shape[1]}: compare states of the same task")
+    mean, scale, axes = projection_2d(expert_states)
+    rng = np.random.default_rng(seed)
+    n = min(max_points, len(expert_states), len(learner_states))
+    a = expert_states[rng.choice(len(expert_states), n, replace=False)]
+    b = learner_states[rng.choice(len(learner_states), n, replace=False)]
+    pa = ((a - mean) / scale) @ axes
+    pb = ((b - mean) / scale) @ axes
+    cost = cdist(pa, pb)
+    rows, cols = linear_sum_assignment(cost)
+    return float(cost[rows, cols].mean())

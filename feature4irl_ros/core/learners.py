@@ -1,0 +1,137 @@
+"""The IRL policy learner: PPO for discrete actions, SAC for continuous ones, built from the task table.
+
+Table I values (``algo``, ``gamma``, ``n_envs``, ``batch_size``, ``net_arch``) come from the ``irl``
+section of ``data/tasks.json``; the rest are per-algorithm defaults here. Every field can be overridden.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO, SAC
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+
+from feature4irl_ros.core.reward_wrapper import FeatureFunction, LearnedRewardVecEnv
+from feature4irl_ros.core.tasks import make_env, task_settings
+
+ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
+RETRAIN_MODES = ("warm", "fresh")
+
+# Defaults of the settings Table I does not give. PPO rollouts are short so that one IRL epoch of ~1e4
+# steps holds several policy updates (SB3's n_steps=2048 x 8 envs would exceed a whole epoch).
+_ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ppo": {"policy_learning_rate": 1e-3, "algo_kwargs": {"n_steps": 64, "n_epochs": 10, "gae_lambda": 0.8,
+                                                          "ent_coef": 0.0}},
+    "sac": {"policy_learning_rate": 1e-3, "algo_kwargs": {"buffer_size": 100_000, "learning_starts": 1000,
+                                                          "train_freq": 1, "gradient_steps": 1}},
+}
+
+
+class LearnerConfigError(ValueError):
+    """A learner setting that cannot work for this env (wrong algo for the action space, bad value)."""
+
+
+@dataclass(frozen=True)
+class LearnerConfig:
+    """Hyperparameters of the IRL policy learner.
+
+    ``algo_kwargs`` go to the SB3 constructor unchanged (e.g. ``n_steps``, ``ent_coef``, ``buffer_size``).
+    ``retrain``: ``"warm"`` continues one policy over epochs, ``"fresh"`` starts a new one each epoch.
+    """
+
+    algo: str = "ppo"
+    n_envs: int = 4
+    gamma: float = 0.99
+    batch_size: int = 64
+    net_arch: tuple[int, ...] = (64, 64)
+    policy_learning_rate: float = 1e-3
+    timesteps_per_epoch: int = 10_000
+    retrain: str = "warm"
+    algo_kwargs: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.algo not in ALGORITHMS:
+            raise LearnerConfigError(f"unknown learner algo '{self.algo}': choose one of {', '.join(ALGORITHMS)}")
+        if self.retrain not in RETRAIN_MODES:
+            raise LearnerConfigError(f"unknown retrain mode '{self.retrain}': choose one of {', '.join(RETRAIN_MODES)}")
+        for name in ("n_envs", "batch_size", "timesteps_per_epoch"):
+            if int(getattr(self, name)) < 1:
+                raise LearnerConfigError(f"learner {name} must be >= 1, got {getattr(self, name)}")
+        object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
+        object.__setattr__(self, "algo_kwargs", dict(self.algo_kwargs))
+
+    @classmethod
+    def from_task(cls, env_id: str, **overrides: Any) -> LearnerConfig:
+        """Table I values for ``env_id`` + algorithm defaults, then ``overrides`` (any field).
+
+        ``algo_kwargs`` overrides are merged into the defaults rather than replacing them.
+        """
+        irl = task_settings(env_id)["irl"]
+        algo = str(overrides.get("algo", irl.get("algo", "ppo")))
+        if algo not in _ALGO_DEFAULTS:
+            raise LearnerConfigError(f"unknown learner algo '{algo}': choose one of {', '.join(ALGORITHMS)}")
+        defaults = _ALGO_DEFAULTS[algo]
+        values: dict[str, Any] = {
+            "algo": algo,
+            "n_envs": int(irl.get("n_envs", 4)),
+            "gamma": float(irl.get("gamma", 0.99)),
+            "batch_size": int(irl.get("batch_size", 64)),
+            "net_arch": tuple(irl.get("net_arch", (64, 64))),
+            "policy_learning_rate": defaults["policy_learning_rate"],
+            "algo_kwargs": {**defaults["algo_kwargs"], **dict(overrides.pop("algo_kwargs", {}) or {})},
+        }
+        unknown = set(overrides) - {f.name for f in dataclasses.fields(cls)}
+        if unknown:
+            raise LearnerConfigError(f"unknown learner setting(s) {sorted(unknown)}: valid are "
+                                     f"{[f.name for f in dataclasses.fields(cls)]}")
+        values.update(overrides)
+        return cls(**values)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready dict (stored in checkpoints so a resume can check it continues the same run)."""
+        data = dataclasses.asdict(self)
+        data["net_arch"] = list(self.net_arch)
+        data["algo_kwargs"] = dict(self.algo_kwargs)
+        return data
+
+
+def check_algo_fits(config: LearnerConfig, action_space: gym.Space) -> None:
+    """PPO here is for ``Discrete`` actions, SAC for ``Box``; anything else is a clear error."""
+    discrete = isinstance(action_space, gym.spaces.Discrete)
+    if config.algo == "sac" and discrete:
+        raise LearnerConfigError(f"SAC needs continuous (Box) actions but the env has {action_space}: use algo='ppo'")
+    if config.algo == "ppo" and not discrete:
+        raise LearnerConfigError(f"the PPO learner is set up for discrete actions but the env has {action_space}: "
+                                 "use algo='sac' for continuous actions")
+
+
+def make_reward_venv(env_id: str, features: FeatureFunction, theta: np.ndarray, *, n_envs: int,
+                     normalize_reward: bool = True) -> LearnedRewardVecEnv:
+    """``n_envs`` in-process copies of ``env_id`` whose reward is the learned one (seed them with ``.seed``)."""
+    return LearnedRewardVecEnv(DummyVecEnv([lambda: make_env(env_id) for _ in range(n_envs)]), features, theta,
+                               normalize=normalize_reward)
+
+
+def build_learner(config: LearnerConfig, venv: VecEnv, *, seed: int) -> BaseAlgorithm:
+    """A new SB3 model on ``venv`` (CPU, seeded, silent)."""
+    check_algo_fits(config, venv.action_space)
+    kwargs: dict[str, Any] = {"gamma": config.gamma, "batch_size": config.batch_size,
+                              "learning_rate": config.policy_learning_rate,
+                              "policy_kwargs": {"net_arch": list(config.net_arch)}, **config.algo_kwargs}
+    return ALGORITHMS[config.algo]("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **kwargs)
+
+
+def load_learner(config: LearnerConfig, path: str, venv: VecEnv) -> BaseAlgorithm:
+    """Reload a policy zip written by ``model.save`` (a pickle inside: only checkpoints this run wrote)."""
+    return ALGORITHMS[config.algo].load(path, env=venv, device="cpu")
+
+
+def make_env_for_check(env_id: str) -> gym.Env:
+    """One env, for checking spaces before building anything."""
+    return make_env(env_id)

@@ -1,0 +1,330 @@
+"""MaxEnt IRL (Algorithm 1 of the seed paper): θ of r(s) = θᵀφ(s) by feature-expectation matching.
+
+Each epoch: train the policy on the current reward (PPO/SAC, in memory), collect N rollouts, compute
+μ_a, the gap μ_e − μ_a and step θ uphill on the log-likelihood; decay the step size; checkpoint.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+from feature4irl_ros.core.checkpoint import RunDirectory, restore_rng_state
+from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.core.evaluation import (
+    EvalResult,
+    check_disjoint_from_eval,
+    collect_episodes,
+    evaluate_policy,
+    feature_expectations,
+    model_policy,
+    train_seeds,
+    wasserstein_2d,
+)
+from feature4irl_ros.core.learners import LearnerConfig, build_learner, load_learner, make_reward_venv
+from feature4irl_ros.core.reward_wrapper import FeatureFunction, check_features_fit, reward_scale, with_constant
+from feature4irl_ros.core.tasks import make_env, task_settings
+
+FloatArray = NDArray[np.float64]
+STEP_RULES = ("raw", "relative")
+# Tags of the seed streams derived from the run seed (one stream per use, so they never coincide).
+_THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
+
+
+class IrlDivergenceError(ValueError):
+    """θ or the gap became non-finite; the last good checkpoint is kept."""
+
+
+@dataclass(frozen=True)
+class IrlConfig:
+    """Settings of the outer loop (Table I: ``learning_rate`` 0.2, ``learning_decay`` 0.97).
+
+    ``step_rule``: ``"raw"`` θ += α·gap (the authors' code); ``"relative"`` θ += α·gap / ‖μ_e‖, a step
+    that does not grow with episode length or feature units. ``feature_gamma``: discount of the
+    feature expectations (None = plain sums, as in the paper). ``eval_episodes``: test episodes with
+    the true reward after every epoch (0 = none). ``add_constant``: append the constant feature "1"
+    (see :class:`~feature4irl_ros.core.reward_wrapper.WithConstant`) unless the set already has it.
+    """
+
+    epochs: int = 100
+    learning_rate: float = 0.2
+    learning_decay: float = 0.97
+    num_rollouts: int = 20
+    step_rule: str = "raw"
+    feature_gamma: float | None = None
+    normalize_reward: bool = True
+    rollout_deterministic: bool = False
+    eval_episodes: int = 10
+    wasserstein_points: int = 1000
+    add_constant: bool = True
+
+    def __post_init__(self) -> None:
+        if self.step_rule not in STEP_RULES:
+            raise ValueError(f"unknown step_rule '{self.step_rule}': choose one of {', '.join(STEP_RULES)}")
+        if self.epochs < 1 or self.num_rollouts < 1:
+            raise ValueError(f"epochs ({self.epochs}) and num_rollouts ({self.num_rollouts}) must be >= 1")
+        if not (self.learning_rate > 0 and 0 < self.learning_decay <= 1):
+            raise ValueError(f"need learning_rate > 0 and 0 < learning_decay <= 1, got {self.learning_rate}, "
+                             f"{self.learning_decay}")
+
+    @classmethod
+    def from_task(cls, env_id: str, **overrides: Any) -> IrlConfig:
+        """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) of ``env_id`` plus overrides."""
+        irl = task_settings(env_id)["irl"]
+        values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay") if key in irl}
+        values.update(overrides)
+        return cls(**values)
+
+
+@dataclass(frozen=True)
+class EpochStats:
+    """What one epoch produced (``theta`` = weights after the update; returns in true-reward units)."""
+
+    epoch: int
+    theta: tuple[float, ...]
+    theta_before: tuple[float, ...]
+    gap: tuple[float, ...]
+    gap_norm: float
+    learning_rate: float
+    reward_scale: float
+    true_return_mean: float
+    true_return_std: float
+    learned_return_mean: float
+    eval_return_mean: float
+    eval_return_std: float
+    wasserstein: float
+    env_steps: int
+    train_s: float
+    wall_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class IrlResult:
+    """Final θ, the policy, per-epoch history; ``stopped`` when the stop flag ended the run early."""
+
+    theta: FloatArray
+    model: BaseAlgorithm
+    history: list[EpochStats]
+    expert_feature_expectations: FloatArray
+    stopped: bool = False
+    wall_s: float = 0.0
+    final_eval: EvalResult | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+class _StopCallback(BaseCallback):
+    def __init__(self, stop: threading.Event) -> None:
+        super().__init__()
+        self.stop = stop
+
+    def _on_step(self) -> bool:
+        return not self.stop.is_set()
+
+
+def _check_finite(name: str, values: FloatArray, epoch: int, run_dir: Path | None) -> None:
+    if not np.all(np.isfinite(values)):
+        kept = f"; the last good checkpoint in {run_dir} is kept" if run_dir else ""
+        raise IrlDivergenceError(f"{name} became non-finite at epoch {epoch}: {values.tolist()}{kept}. "
+                                 "Lower learning_rate, use step_rule='relative' or check the features")
+
+
+def ascent_step(theta: FloatArray, gap: FloatArray, alpha: float, *, rule: str, mu_expert: FloatArray) -> FloatArray:
+    """θ + α·gap (``raw``) or θ + α·gap/‖μ_e‖ (``relative``).
+
+    The paper writes θ ← θ − α∇L with ∇L = μ_e − μ_a; that would descend the log-likelihood
+    Σ log P(τ|θ) = Σ θᵀφ(τ) − log Z, whose gradient is +(μ_e − μ_a). We go uphill, as the authors'
+    code does (it adds α(μ_e − μ_a)): weights of features the expert sees more of go up.
+    """
+    if rule == "relative":
+        return theta + alpha * gap / max(float(np.linalg.norm(mu_expert)), 1e-12)
+    return theta + alpha * gap
+
+
+class MaxEntIRL:
+    """One IRL run: ``MaxEntIRL(env_id, features, demos, seed=...).run()``.
+
+    ``self.features`` is the reward's feature function (the given one plus "1" when ``add_constant``);
+    θ has one weight per ``self.features.names``.
+
+    ``on_epoch(stats)`` is called after every completed (and checkpointed) epoch, ``on_phase(phase,
+    epoch)`` at each phase change ("training", "rollouts", "update"). Setting ``stop`` ends the run
+    at the next environment step or phase boundary; the unfinished epoch is discarded.
+    """
+
+    def __init__(self, env_id: str, features: FeatureFunction, demos: Demonstrations, *, seed: int,
+                 irl: IrlConfig | None = None, learner: LearnerConfig | None = None,
+                 run_dir: Path | str | None = None,
+                 on_epoch: Callable[[EpochStats], None] | None = None,
+                 on_phase: Callable[[str, int], None] | None = None,
+                 stop: threading.Event | None = None) -> None:
+        self.env_id = env_id
+        self.irl = irl or IrlConfig.from_task(env_id)
+        self.features: FeatureFunction = with_constant(features) if self.irl.add_constant else features
+        self.demos = demos
+        self.seed = int(seed)
+        self.learner = learner or LearnerConfig.from_task(env_id)
+        self.run_dir = RunDirectory(run_dir) if run_dir is not None else None
+        self.on_epoch = on_epoch
+        self.on_phase = on_phase
+        self.stop = stop or threading.Event()
+        env = make_env(env_id)
+        try:
+            obs_shape = env.observation_space.shape
+            from feature4irl_ros.core.learners import check_algo_fits
+
+            check_algo_fits(self.learner, env.action_space)
+        finally:
+            env.close()
+        check_features_fit(features, int(obs_shape[0]) if obs_shape else -1)
+        if demos.state_dim != features.state_dim:
+            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
+                             f"{features.state_dim}: select features on these demonstrations")
+        check_disjoint_from_eval(demos)
+
+    def run_spec(self) -> dict[str, Any]:
+        """What identifies this run (checked on resume)."""
+        return {"env_id": self.env_id, "seed": self.seed, "feature_set_id": self.features.id,
+                "feature_names": list(self.features.names), "irl": dataclasses.asdict(self.irl),
+                "learner": self.learner.to_dict(), "demo_episodes": len(self.demos),
+                "demo_states": self.demos.total_states}
+
+    def initial_theta(self) -> FloatArray:
+        """θ ~ U[-1, 1]^k from the run seed."""
+        rng = np.random.default_rng(train_seeds(self.seed, _THETA)[0])
+        return rng.uniform(-1.0, 1.0, size=len(self.features.names))
+
+    def _phase(self, phase: str, epoch: int) -> None:
+        if self.on_phase is not None:
+            self.on_phase(phase, epoch)
+
+    def run(self, *, resume: bool = False) -> IrlResult:
+        """Run (or resume from the last complete checkpoint) until ``irl.epochs`` or ``stop``."""
+        torch.set_num_threads(1)
+        torch.use_deterministic_algorithms(True)
+        start = time.perf_counter()
+        cfg, lcfg = self.irl, self.learner
+        mu_e = feature_expectations(self.features, self.demos, gamma=cfg.feature_gamma)
+        _check_finite("expert feature expectation", mu_e, 0, None)
+        expert_states = self.demos.all_states()
+        theta = self.initial_theta()
+        history: list[EpochStats] = []
+        venv = make_reward_venv(self.env_id, self.features, theta, n_envs=lcfg.n_envs,
+                                normalize_reward=cfg.normalize_reward)
+        model: BaseAlgorithm | None = None
+        first_epoch, env_steps, wall_offset = 1, 0, 0.0
+        if self.run_dir is not None:
+            self.run_dir.init(self.run_spec(), resume=resume)
+            if resume and self.run_dir.latest_epoch() is not None:
+                ckpt = self.run_dir.load()
+                theta = np.array(ckpt.state["theta"], dtype=np.float64)
+                history = [EpochStats(**{**h, "theta": tuple(h["theta"]), "theta_before": tuple(h["theta_before"]),
+                                         "gap": tuple(h["gap"])}) for h in ckpt.state["history"]]
+                env_steps = int(ckpt.state["env_steps"])
+                wall_offset = float(ckpt.state["wall_s"])
+                first_epoch = ckpt.epoch + 1
+                venv.set_theta(theta)
+                model = load_learner(lcfg, str(ckpt.policy_path), venv)
+                if ckpt.replay_buffer_path is not None and isinstance(model, OffPolicyAlgorithm):
+                    model.load_replay_buffer(ckpt.replay_buffer_path)
+                restore_rng_state(ckpt.rng, model)
+        stopped = False
+        for epoch in range(first_epoch, cfg.epochs + 1):
+            if self.stop.is_set():
+                stopped = True
+                break
+            alpha = cfg.learning_rate * cfg.learning_decay ** (epoch - 1)
+            theta_before = theta.copy()
+            venv.set_theta(theta)
+            venv.seed(train_seeds(self.seed, _TRAIN_ENV, epoch)[0])
+            self._phase("training", epoch)
+            t0 = time.perf_counter()
+            if model is None or lcfg.retrain == "fresh":
+                model = build_learner(lcfg, venv, seed=train_seeds(self.seed, _MODEL, epoch)[0])
+            else:
+                model._last_obs = None  # reset envs from this epoch's seeds (same after a resume)
+                if isinstance(model, OffPolicyAlgorithm):
+                    _relabel_replay_buffer(model, self.features, theta, normalize=cfg.normalize_reward)
+            steps_before = model.num_timesteps
+            model.learn(total_timesteps=lcfg.timesteps_per_epoch, reset_num_timesteps=lcfg.retrain == "fresh",
+                        callback=_StopCallback(self.stop), progress_bar=False)
+            if self.stop.is_set():
+                stopped = True
+                break
+            train_s = time.perf_counter() - t0
+            env_steps += model.num_timesteps - steps_before
+            self._phase("rollouts", epoch)
+            seeds = train_seeds(self.seed, _ROLLOUT, epoch, n=cfg.num_rollouts)
+            rollouts = collect_episodes(model_policy(model, deterministic=cfg.rollout_deterministic), self.env_id,
+                                        seeds, n_parallel=lcfg.n_envs)
+            env_steps += int(rollouts.lengths.sum() - len(rollouts))
+            self._phase("update", epoch)
+            mu_a = feature_expectations(self.features, rollouts, gamma=cfg.feature_gamma)
+            gap = mu_e - mu_a
+            _check_finite("feature-expectation gap", gap, epoch, self.run_dir.path if self.run_dir else None)
+            theta = ascent_step(theta, gap, alpha, rule=cfg.step_rule, mu_expert=mu_e)
+            _check_finite("theta", theta, epoch, self.run_dir.path if self.run_dir else None)
+            learned = [float(np.sum(_learned(self.features, theta_before, ep.states[1:], cfg.normalize_reward)))
+                       for ep in rollouts]
+            eval_mean = eval_std = float("nan")
+            if cfg.eval_episodes > 0:
+                result, _ = evaluate_policy(model_policy(model, deterministic=True), self.env_id,
+                                            n_episodes=cfg.eval_episodes)
+                eval_mean, eval_std = result.mean, result.std
+            distance = wasserstein_2d(expert_states, rollouts.all_states(), max_points=cfg.wasserstein_points,
+                                      seed=train_seeds(self.seed, _ROLLOUT, epoch, 0)[0])
+            returns = rollouts.true_returns()
+            stats = EpochStats(
+                epoch=epoch, theta=tuple(theta.tolist()), theta_before=tuple(theta_before.tolist()),
+                gap=tuple(gap.tolist()), gap_norm=float(np.linalg.norm(gap)), learning_rate=alpha,
+                reward_scale=reward_scale(theta_before) if cfg.normalize_reward else 1.0,
+                true_return_mean=float(returns.mean()), true_return_std=float(returns.std()),
+                learned_return_mean=float(np.mean(learned)), eval_return_mean=eval_mean, eval_return_std=eval_std,
+                wasserstein=distance, env_steps=env_steps, train_s=train_s,
+                wall_s=wall_offset + time.perf_counter() - start)
+            history.append(stats)
+            if self.run_dir is not None:
+                state = {"epoch": epoch, "theta": theta.tolist(), "env_steps": env_steps, "wall_s": stats.wall_s,
+                         "mu_expert": mu_e.tolist(), "mu_learner": mu_a.tolist(),
+                         "history": [h.to_dict() for h in history]}
+                self.run_dir.save(epoch, state, model, save_replay_buffer=lcfg.retrain == "warm")
+            if self.on_epoch is not None:
+                self.on_epoch(stats)
+        if model is None:
+            raise ValueError("the run stopped before its first epoch finished: nothing was trained")
+        return IrlResult(theta=theta, model=model, history=history, expert_feature_expectations=mu_e,
+                         stopped=stopped, wall_s=wall_offset + time.perf_counter() - start)
+
+
+def _learned(features: FeatureFunction, theta: FloatArray, states: FloatArray, normalize: bool) -> FloatArray:
+    phi = np.asarray(features(states), dtype=np.float64)
+    return (reward_scale(theta) if normalize else 1.0) * (phi @ theta)
+
+
+def _relabel_replay_buffer(model: OffPolicyAlgorithm, features: FeatureFunction, theta: FloatArray, *,
+                           normalize: bool) -> None:
+    """Recompute stored SAC rewards with the new θ (they were written under the previous one)."""
+    buffer = model.replay_buffer
+    if buffer is None:
+        return
+    size = buffer.buffer_size if buffer.full else buffer.pos
+    if size == 0:
+        return
+    next_obs = np.asarray(buffer.next_observations[:size], dtype=np.float64)
+    flat = next_obs.reshape(-1, next_obs.shape[-1])
+    rewards = _learned(features, theta, flat, normalize).reshape(next_obs.shape[:-1])
+    buffer.rewards[:size] = rewards.astype(buffer.rewards.dtype)
