@@ -1,0 +1,204 @@
+"""IRL node: waits for a FeatureSet, runs MaxEnt IRL on the expert bags, publishes reward weights.
+
+Subscribes ``/irl/feature_set`` (latched) unless ``feature_set_json`` names a file; publishes
+``/irl/reward_weights`` (latched, after every epoch) and ``/irl/status``. Training runs in a worker
+thread so the node keeps answering parameter and graph queries; a restart with the same
+``run_dir`` resumes from the last complete epoch. Ctrl-C/SIGTERM stops at the next environment
+step; completed epochs are already checkpointed.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
+from feature4irl_msgs.msg import IrlStatus, RewardWeights
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from feature4irl_ros.nodes.params import ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import LATCHED_QOS, STATUS_QOS
+
+PARAMS = (
+    ParamSpec("bags", [""], "expert bag folders or .mcap files (required)"),
+    ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state)"),
+    ParamSpec("feature_set_json", "", "read the FeatureSet from this file instead of /irl/feature_set"),
+    ParamSpec("env_id", "", "gymnasium id ('' = the FeatureSet's env id)"),
+    ParamSpec("seed", 0, "run seed (θ init, policy, envs)", minimum=0),
+    ParamSpec("epochs", 0, "IRL epochs (0 = task table)", minimum=0),
+    ParamSpec("timesteps_per_epoch", 0, "policy training steps per epoch (0 = default)", minimum=0),
+    ParamSpec("num_rollouts", 20, "rollouts per epoch for the learner's feature expectations", minimum=1),
+    ParamSpec("retrain", "warm", "policy retraining: warm (continue) or fresh (new policy each epoch)",
+              choices=("warm", "fresh")),
+    ParamSpec("learning_rate", 0.0, "θ learning rate α (0 = task table)", minimum=0.0),
+    ParamSpec("learning_decay", 0.0, "α decay per epoch (0 = task table)", minimum=0.0, maximum=1.0),
+    ParamSpec("run_dir", "", "checkpoint folder ('' = runs/irl-<time>)"),
+    ParamSpec("resume", True, "resume from run_dir's last complete epoch when it has one"),
+    ParamSpec("exit_when_done", False, "exit (code 0) after the last epoch instead of spinning on"),
+)
+
+
+class IrlNode(Node):
+    """Glue between the graph and :class:`feature4irl_ros.core.maxent.MaxEntIRL`."""
+
+    def __init__(self) -> None:
+        super().__init__("irl")
+        self.params = declare_validated(self, PARAMS, read_only=("bags", "run_dir", "seed", "env_id",
+                                                                 "feature_set_json", "state_topic"))
+        self.weights_pub = self.create_publisher(RewardWeights, "/irl/reward_weights", LATCHED_QOS)
+        self.status_pub = self.create_publisher(IrlStatus, "/irl/status", STATUS_QOS)
+        self.stop = threading.Event()
+        self.done = threading.Event()
+        self.failed: str | None = None
+        self._worker: threading.Thread | None = None
+        self._feature_set: Any = None
+        self._started = time.perf_counter()
+        self._env_id = ""
+        self._epochs = 0
+        bags = [b for b in self.params["bags"] if b]
+        if not bags:
+            raise ValueError("parameter 'bags' is empty: pass the expert bag(s), "
+                             "e.g. --ros-args -p bags:=\"['bags/CartPole-v1']\"")
+        for bag in bags:
+            if not Path(bag).exists():
+                raise FileNotFoundError(f"bag '{bag}' not found: record one with the expert node or pass an "
+                                        "existing bag folder/.mcap in 'bags'")
+        self._bags = bags
+        if self.params["feature_set_json"]:
+            from feature4irl_ros.core.feature_set import FeatureSet
+
+            path = Path(self.params["feature_set_json"])
+            if not path.is_file():
+                raise FileNotFoundError(f"feature_set_json '{path}' not found: run the selector first")
+            self._start(FeatureSet.from_json(path.read_text()))
+        else:
+            self.create_subscription(FeatureSetMsg, "/irl/feature_set", self._on_feature_set, LATCHED_QOS)
+            self.get_logger().info("waiting for a FeatureSet on /irl/feature_set")
+            self._publish_status("waiting_for_features", 0)
+
+    def _on_feature_set(self, msg: FeatureSetMsg) -> None:
+        from feature4irl_ros.conversions import feature_set_from_msg
+
+        if self._worker is not None:
+            if self._feature_set is not None and msg.id != self._feature_set.id:
+                self.get_logger().warning(f"ignoring FeatureSet {msg.id}: already training on {self._feature_set.id}; "
+                                          "restart the node with a new run_dir to learn on it")
+            return
+        try:
+            self._start(feature_set_from_msg(msg))
+        except ValueError as error:
+            self.get_logger().error(f"FeatureSet {msg.id} rejected: {error}")
+
+    def _start(self, feature_set: Any) -> None:
+        self._feature_set = feature_set
+        self._env_id = self.params["env_id"] or feature_set.env_id
+        if not self._env_id:
+            raise ValueError("the FeatureSet carries no env id: set parameter env_id to the gymnasium id")
+        self.get_logger().info(f"FeatureSet {feature_set.id}: {', '.join(feature_set.names)}")
+        self._worker = threading.Thread(target=self._train, name="irl-train", daemon=True)
+        self._worker.start()
+
+    def _irl(self) -> Any:
+        from feature4irl_ros.bags.reader import read_demonstrations
+        from feature4irl_ros.core.learners import LearnerConfig
+        from feature4irl_ros.core.maxent import IrlConfig, MaxEntIRL
+
+        p = self.params
+        self._publish_status("loading", 0)
+        demos = read_demonstrations(self._bags, state_topic=p["state_topic"] or None)
+        irl_overrides: dict[str, Any] = {"num_rollouts": p["num_rollouts"]}
+        for name in ("epochs", "learning_rate", "learning_decay"):
+            if p[name]:
+                irl_overrides[name] = p[name]
+        learner_overrides: dict[str, Any] = {"retrain": p["retrain"]}
+        if p["timesteps_per_epoch"]:
+            learner_overrides["timesteps_per_epoch"] = p["timesteps_per_epoch"]
+        irl_config = IrlConfig.from_task(self._env_id, **irl_overrides)
+        self._epochs = irl_config.epochs
+        run_dir = Path(p["run_dir"] or f"runs/irl-{time.strftime('%Y%m%d-%H%M%S')}")
+        return MaxEntIRL(self._env_id, self._feature_set, demos, seed=p["seed"], irl=irl_config,
+                         learner=LearnerConfig.from_task(self._env_id, **learner_overrides), run_dir=run_dir,
+                         on_epoch=self._on_epoch, on_phase=lambda phase, epoch: self._publish_status(phase, epoch),
+                         stop=self.stop)
+
+    def _train(self) -> None:
+        try:
+            irl = self._irl()
+            resume = bool(self.params["resume"]) and irl.run_dir is not None and irl.run_dir.latest_epoch() is not None
+            if resume:
+                self.get_logger().info(f"resuming {irl.run_dir.path} from epoch {irl.run_dir.latest_epoch()}")
+            result = irl.run(resume=resume)
+            phase = "stopped" if result.stopped else "done"
+            self._publish_status(phase, len(result.history))
+            self.get_logger().info(f"IRL {phase} after {len(result.history)} epoch(s) in {result.wall_s:.1f} s")
+        except Exception as error:  # reported on the graph and in the log; the node's exit code says it
+            self.failed = f"{type(error).__name__}: {error}"
+            self.get_logger().error(f"IRL failed: {self.failed}")
+            self._publish_status("failed", 0)
+        finally:
+            self.done.set()
+
+    def _on_epoch(self, stats: Any) -> None:
+        msg = RewardWeights()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.feature_set_id = self._feature_set.id
+        msg.env_id = self._env_id
+        msg.feature_names = list(self._feature_set.names)
+        msg.weights = [float(w) for w in stats.theta]
+        msg.epoch = int(stats.epoch)
+        msg.learning_rate = float(stats.learning_rate)
+        msg.gap_norm = float(stats.gap_norm)
+        msg.reward_scale = float(stats.reward_scale)
+        self.weights_pub.publish(msg)
+        self.get_logger().info(
+            f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, gap {stats.gap_norm:.3f}, θ = "
+            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(self._feature_set.names, stats.theta, strict=True)))
+        self._publish_status("epoch_done", int(stats.epoch), stats)
+
+    def _publish_status(self, phase: str, epoch: int, stats: Any = None) -> None:
+        nan = float("nan")
+        msg = IrlStatus()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.env_id = self._env_id
+        msg.epoch = int(epoch)
+        msg.num_epochs = int(self._epochs)
+        msg.phase = phase
+        msg.wall_s = time.perf_counter() - self._started
+        msg.env_steps = int(stats.env_steps) if stats is not None else 0
+        msg.true_return_mean = float(stats.true_return_mean) if stats is not None else nan
+        msg.true_return_std = float(stats.true_return_std) if stats is not None else nan
+        msg.learned_return_mean = float(stats.learned_return_mean) if stats is not None else nan
+        msg.gap_norm = float(stats.gap_norm) if stats is not None else nan
+        msg.wasserstein = float(stats.wasserstein) if stats is not None else nan
+        msg.expert_return_mean = nan
+        self.status_pub.publish(msg)
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node: IrlNode | None = None
+    exit_code = 0
+    try:
+        node = IrlNode()
+        while rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.2)
+            if node.done.is_set() and (node.failed or node.params["exit_when_done"]):
+                exit_code = 1 if node.failed else 0
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, FileNotFoundError) as error:
+        (node.get_logger() if node else rclpy.logging.get_logger("irl")).fatal(str(error))
+        exit_code = 2
+    finally:
+        if node is not None:
+            node.stop.set()
+            if node._worker is not None:
+                node._worker.join(timeout=60)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(exit_code)

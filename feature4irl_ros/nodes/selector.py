@@ -1,0 +1,139 @@
+"""Selector node: demonstrations in, the chosen reward features out.
+
+Reads one or more bags (``bags``) — or, with ``live:=true``, collects ``live_episodes`` complete
+episodes from ``/sim/state`` — runs the automated selection (:mod:`feature4irl_ros.core.selection`)
+and publishes the FeatureSet on ``/irl/feature_set`` (latched: RELIABLE + TRANSIENT_LOCAL, depth 1,
+so a subscriber that starts later still gets it). Also writes it to ``output_json`` and logs the
+ranking. The node keeps spinning after publishing so late subscribers are served.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from feature4irl_msgs.msg import EnvState
+from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
+from feature4irl_ros.nodes.params import ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import LATCHED_QOS, STATE_QOS
+
+PARAMS = (
+    ParamSpec("bags", [""], "demonstration bag folders or .mcap files (ignored with live:=true)"),
+    ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state); a foreign bag's JointState/"
+              "Float64MultiArray/Odometry topic works too"),
+    ParamSpec("episode_topic", "", "foreign bags: topic whose messages mark episode starts"),
+    ParamSpec("gap_s", 0.0, "foreign bags: split episodes at time gaps longer than this (0 = off)", minimum=0.0),
+    ParamSpec("live", False, "collect episodes from /sim/state instead of reading bags"),
+    ParamSpec("live_episodes", 20, "complete episodes to collect in live mode", minimum=3),
+    ParamSpec("env_id", "", "task label stored in the FeatureSet ('' = from the bag)"),
+    ParamSpec("k", 0, "number of features to select (0 = automatic)", minimum=0),
+    ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
+    ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
+    ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
+    ParamSpec("seed", 0, "seed of every random choice of the selection", minimum=0),
+    ParamSpec("output_json", "", "write the FeatureSet here too ('' = do not write)"),
+)
+
+
+class SelectorNode(Node):
+    """Runs the selection once and serves the result on a latched topic."""
+
+    def __init__(self) -> None:
+        super().__init__("selector")
+        self.params = declare_validated(self, PARAMS, read_only=("bags", "live", "state_topic"))
+        self.publisher = self.create_publisher(FeatureSetMsg, "/irl/feature_set", LATCHED_QOS)
+        self.feature_set: Any = None
+        self._live: dict[int, list[Any]] = {}
+        self._complete: list[int] = []
+        if self.params["live"]:
+            self.create_subscription(EnvState, "/sim/state", self._on_state, STATE_QOS)
+            self.get_logger().info(f"collecting {self.params['live_episodes']} episodes from /sim/state")
+        else:
+            bags = [b for b in self.params["bags"] if b]
+            if not bags:
+                raise ValueError("parameter 'bags' is empty: pass bag folders, e.g. "
+                                 "--ros-args -p bags:=\"['bags/CartPole-v1']\", or use -p live:=true")
+            from feature4irl_ros.bags.reader import read_demonstrations
+
+            kwargs: dict[str, Any] = {"state_topic": self.params["state_topic"] or None}
+            if self.params["episode_topic"]:
+                kwargs["episode_topic"] = self.params["episode_topic"]
+            if self.params["gap_s"]:
+                kwargs["gap_s"] = self.params["gap_s"]
+            demos = read_demonstrations(bags, **kwargs)
+            self.get_logger().info(f"read {len(demos)} episodes, {demos.total_states} states from {', '.join(bags)}")
+            self._select(demos)
+
+    def _on_state(self, msg: EnvState) -> None:
+        if self.feature_set is not None:
+            return
+        self._live.setdefault(msg.episode, []).append(msg)
+        if (msg.terminated or msg.truncated) and msg.episode not in self._complete:
+            self._complete.append(msg.episode)
+            self.get_logger().info(f"episode {msg.episode} complete ({len(self._complete)}/"
+                                   f"{self.params['live_episodes']})")
+            if len(self._complete) >= self.params["live_episodes"]:
+                self._select(self._live_demos())
+
+    def _live_demos(self) -> Any:
+        from feature4irl_ros.core.demos import Demonstrations, Episode
+
+        episodes = []
+        env_id = ""
+        for index in self._complete:
+            states = sorted({m.step: m for m in self._live[index]}.values(), key=lambda m: m.step)
+            env_id = states[0].env_id
+            episodes.append(Episode(states=np.array([m.observation for m in states]),
+                                    actions=np.array([m.action for m in states[1:]]),
+                                    rewards=np.array([m.reward for m in states[1:]]),
+                                    terminated=states[-1].terminated, truncated=states[-1].truncated,
+                                    metadata={"episode": index}))
+        return Demonstrations(tuple(episodes), env_id=env_id)
+
+    def _select(self, demos: Any) -> None:
+        from feature4irl_ros.conversions import feature_set_to_msg
+        from feature4irl_ros.core.selection import select_features
+
+        p = self.params
+        feature_set = select_features(demos, k=p["k"] or None, degree=p["degree"],
+                                      include_constant=p["include_constant"], bandwidth=p["bandwidth"] or None,
+                                      seed=p["seed"], env_id=p["env_id"] or demos.env_id)
+        self.feature_set = feature_set
+        ranking = sorted(zip(feature_set.candidate_names, feature_set.candidate_scores, strict=True),
+                         key=lambda item: -np.nan_to_num(item[1], nan=-np.inf))
+        self.get_logger().info("ranking (F-statistic): " + ", ".join(f"{n}={s:.1f}" for n, s in ranking))
+        self.get_logger().info(f"selected ({feature_set.selection_rule}): {', '.join(feature_set.names)}; "
+                               f"id {feature_set.id}")
+        if p["output_json"]:
+            path = Path(p["output_json"])
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_name(path.name + ".tmp")
+            tmp.write_text(feature_set.to_json())
+            tmp.replace(path)  # atomic: readers never see half a file
+        msg = feature_set_to_msg(feature_set)
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.publisher.publish(msg)
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node: SelectorNode | None = None
+    exit_code = 0
+    try:
+        node = SelectorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, FileNotFoundError) as error:
+        (node.get_logger() if node else rclpy.logging.get_logger("selector")).fatal(str(error))
+        exit_code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(exit_code)

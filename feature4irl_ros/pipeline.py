@@ -1,0 +1,202 @@
+"""``feature4irl pipeline``: the whole graph, end to end, on a private ROS domain.
+
+1. simulator + expert processes record a fresh demonstration bag with the shipped expert;
+2. selector process reads the bag and publishes the FeatureSet (latched);
+3. irl process receives it, runs MaxEnt IRL, publishes RewardWeights / IrlStatus per epoch;
+4. this process evaluates the learned policy on the true reward and prints a summary.
+
+Everything lands in one run folder: ``bag/``, ``feature_set.json``, ``irl/`` (checkpoints),
+``summary.json`` and PNG plots.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from feature4irl_ros.core.tasks import task_settings
+from feature4irl_ros.recording import PipelineError, Stage, private_ros_env, record_demonstrations, venv_bin
+
+REPO = Path(__file__).resolve().parents[1]
+SHIPPED_EXPERTS = REPO / "bags" / "experts"
+
+
+def resolve_expert(env_id: str, run_dir: Path, *, seed: int, progress: bool) -> tuple[Path, str]:
+    """The shipped expert of ``env_id`` (path, sha256), or a quick-trained one in the run folder."""
+    stats_path = SHIPPED_EXPERTS / env_id / "stats.json"
+    if stats_path.is_file():
+        stats = json.loads(stats_path.read_text())
+        return stats_path.parent / "policy.zip", str(stats["sha256"]["policy.zip"])
+    from feature4irl_ros.train_expert import train_and_save
+
+    print(f"[pipeline] no shipped expert for {env_id}: training one with the true reward", flush=True)
+    stats = train_and_save(env_id, seed=seed, out_dir=run_dir / "expert", eval_episodes=20, progress=progress)
+    return run_dir / "expert" / "policy.zip", str(stats["sha256"]["policy.zip"])
+
+
+class _Progress:
+    """Listens to /irl/status and /irl/reward_weights on the private domain and prints one line per event."""
+
+    def __init__(self, domain_env: dict[str, str]) -> None:
+        self.statuses: list[dict[str, Any]] = []
+        self.weights: list[dict[str, Any]] = []
+        self._domain_env = domain_env
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._last_phase = ""
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="pipeline-progress", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        import rclpy
+        from feature4irl_msgs.msg import IrlStatus, RewardWeights
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        from feature4irl_ros.nodes.qos import LATCHED_QOS, STATUS_QOS
+
+        context = Context()
+        # The domain is read from the environment at init: use the children's private one.
+        rclpy.init(context=context, domain_id=int(self._domain_env["ROS_DOMAIN_ID"]))
+        node = rclpy.create_node("pipeline_progress", context=context)
+        node.create_subscription(IrlStatus, "/irl/status", self._on_status, STATUS_QOS)
+        node.create_subscription(RewardWeights, "/irl/reward_weights", self._on_weights, LATCHED_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        try:
+            while not self._stop.is_set():
+                executor.spin_once(timeout_sec=0.2)
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            context.try_shutdown()
+
+    def _on_status(self, msg: Any) -> None:
+        entry = {"epoch": msg.epoch, "phase": msg.phase, "env_steps": msg.env_steps,
+                 "true_return_mean": msg.true_return_mean, "learned_return_mean": msg.learned_return_mean,
+                 "gap_norm": msg.gap_norm, "wall_s": msg.wall_s}
+        self.statuses.append(entry)
+        if msg.phase == "epoch_done":
+            print(f"[irl] epoch {msg.epoch}/{msg.num_epochs}  true return {msg.true_return_mean:8.1f} "
+                  f"± {msg.true_return_std:6.1f}  learned {msg.learned_return_mean:9.2f}  "
+                  f"gap {msg.gap_norm:9.3f}  steps {msg.env_steps}  {msg.wall_s:6.1f} s", flush=True)
+        elif msg.phase != self._last_phase:
+            print(f"[irl] {msg.phase} (epoch {msg.epoch})", flush=True)
+        self._last_phase = msg.phase
+
+    def _on_weights(self, msg: Any) -> None:
+        self.weights.append({"epoch": msg.epoch, "names": list(msg.feature_names), "weights": list(msg.weights)})
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=10)
+
+
+def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: int, timesteps_per_epoch: int,
+                 k: int, progress: bool = True) -> dict[str, Any]:
+    """Runs the four stages; returns the summary (also written to ``out/summary.json``)."""
+    out.mkdir(parents=True, exist_ok=True)
+    logs = out / "logs"
+    logs.mkdir(exist_ok=True)
+    env = private_ros_env()
+    started = time.perf_counter()
+    timings: dict[str, float] = {}
+    print(f"[pipeline] {env_id}: run folder {out}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}", flush=True)
+
+    policy, sha = resolve_expert(env_id, out, seed=seed, progress=progress)
+    bag = out / "bag"
+    t0 = time.perf_counter()
+    print(f"[pipeline] 1/4 recording {episodes} expert episodes with {policy}", flush=True)
+    record_demonstrations(env_id=env_id, policy=policy, policy_sha256=sha, episodes=episodes, seed=seed, bag=bag,
+                          env=env, log_dir=logs)
+    timings["record_s"] = time.perf_counter() - t0
+
+    t0 = time.perf_counter()
+    feature_json = out / "feature_set.json"
+    print("[pipeline] 2/4 selecting features", flush=True)
+    selector = Stage("selector", [venv_bin("selector"), "--ros-args", "-p", f"bags:=['{bag}']",
+                                  "-p", f"output_json:={feature_json}", "-p", f"k:={k}", "-p", f"seed:={seed}"],
+                     env=env, log_dir=logs)
+    progress_listener = _Progress(env)
+    progress_listener.start()
+    try:
+        deadline = time.monotonic() + 600
+        while not feature_json.exists():
+            if selector.process.poll() is not None:
+                selector.check(selector.process.returncode or 1)
+            if time.monotonic() > deadline:
+                raise PipelineError(f"selector produced no feature set in 600 s; log: {selector.log_path}")
+            time.sleep(0.2)
+        timings["select_s"] = time.perf_counter() - t0
+        from feature4irl_ros.core.feature_set import FeatureSet
+
+        feature_set = FeatureSet.from_json(feature_json.read_text())
+        print("[pipeline]     chosen: " + ", ".join(
+            f"{name} (F={score:.1f})" for name, score in zip(feature_set.names, feature_set.selected_scores,
+                                                            strict=True)), flush=True)
+
+        t0 = time.perf_counter()
+        irl_dir = out / "irl"
+        print(f"[pipeline] 3/4 MaxEnt IRL: {epochs} epochs x {timesteps_per_epoch} steps", flush=True)
+        irl = Stage("irl", [venv_bin("irl"), "--ros-args", "-p", f"bags:=['{bag}']", "-p", f"run_dir:={irl_dir}",
+                            "-p", f"epochs:={epochs}", "-p", f"timesteps_per_epoch:={timesteps_per_epoch}",
+                            "-p", f"seed:={seed}", "-p", "exit_when_done:=true"], env=env, log_dir=logs)
+        try:
+            irl.check(irl.wait(timeout=3600))
+        finally:
+            irl.interrupt()
+        timings["irl_s"] = time.perf_counter() - t0
+    finally:
+        selector.interrupt()
+        progress_listener.stop()
+
+    print("[pipeline] 4/4 evaluating the learned policy on the true reward", flush=True)
+    t0 = time.perf_counter()
+    from feature4irl_ros.report import evaluate_run
+
+    summary = evaluate_run(env_id=env_id, run_dir=out, bag=bag, feature_set=feature_set, irl_dir=irl_dir)
+    timings["evaluate_s"] = time.perf_counter() - t0
+    timings["total_s"] = time.perf_counter() - started
+    summary.update({"env_id": env_id, "seed": seed, "episodes": episodes, "epochs": epochs,
+                    "timesteps_per_epoch": timesteps_per_epoch, "timings": timings,
+                    "progress": progress_listener.statuses, "weights": progress_listener.weights})
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=float) + "\n")
+    return summary
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser("pipeline", help="record, select, learn and evaluate on one task, end to end")
+    parser.add_argument("--env", default="CartPole-v1", help="gymnasium id (default CartPole-v1)")
+    parser.add_argument("--out", type=Path, default=None, help="run folder (default runs/<env>-<time>)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--episodes", type=int, default=None, help="expert episodes to record")
+    parser.add_argument("--epochs", type=int, default=None, help="IRL epochs")
+    parser.add_argument("--timesteps-per-epoch", type=int, default=None)
+    parser.add_argument("--k", type=int, default=0, help="features to select (0 = automatic)")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    defaults = task_settings(args.env).get("pipeline", {})
+    out = args.out or REPO / "runs" / f"{args.env}-{time.strftime('%Y%m%d-%H%M%S')}"
+    try:
+        summary = run_pipeline(env_id=args.env, out=out, seed=args.seed,
+                               episodes=args.episodes or int(defaults.get("episodes", 50)),
+                               epochs=args.epochs or int(defaults.get("epochs", 10)),
+                               timesteps_per_epoch=args.timesteps_per_epoch
+                               or int(defaults.get("timesteps_per_epoch", 10000)), k=args.k)
+    except PipelineError as error:
+        print(f"[pipeline] FAILED: {error}", file=sys.stderr)
+        return 1
+    from feature4irl_ros.report import print_summary
+
+    print_summary(summary)
+    return 0

@@ -1,0 +1,105 @@
+"""Evaluation summary and plots of a finished run (pipeline or experiment); no rclpy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feature4irl_ros.core.feature_set import FeatureSet
+
+
+def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureSet, irl_dir: Path) -> dict[str, Any]:
+    """Evaluates the newest IRL checkpoint on the true reward; writes PNGs; returns summary fields."""
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.checkpoint import RunDirectory
+    from feature4irl_ros.core.evaluation import evaluate_policy, model_policy, wasserstein_2d
+    from feature4irl_ros.core.experts import ExpertPolicy
+
+    demos = read_demonstrations(bag)
+    checkpoint = RunDirectory(irl_dir).load()
+    model = ExpertPolicy.load(checkpoint.policy_path).model
+    result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
+    distance = wasserstein_2d(demos.all_states(), episodes.all_states())
+    history = [json.loads(p.read_text()) for p in sorted(irl_dir.glob("epoch_*/state.json"))]
+    summary: dict[str, Any] = {
+        "features": [{"name": n, "score": s} for n, s in zip(feature_set.names, feature_set.selected_scores,
+                                                              strict=True)],
+        "feature_set_id": feature_set.id,
+        "expert_return_mean": float(np.mean(demos.true_returns())),
+        "expert_return_std": float(np.std(demos.true_returns())),
+        "expert_episodes": len(demos),
+        "learned_return_mean": result.mean,
+        "learned_return_std": result.std,
+        "test_seeds": list(result.seeds),
+        "wasserstein_2d": distance,
+        "epochs_done": checkpoint.epoch,
+        "epoch_returns": [_epoch_return(h) for h in history],
+    }
+    plot_feature_scores(feature_set, run_dir / "feature_scores.png")
+    plot_epoch_returns(summary["epoch_returns"], summary["expert_return_mean"], run_dir / "return_per_epoch.png",
+                       title=env_id)
+    return summary
+
+
+def _epoch_return(state: dict[str, Any]) -> float:
+    stats = state.get("stats", state)
+    for key in ("eval_return_mean", "true_return_mean"):
+        value = stats.get(key)
+        if value is not None and np.isfinite(value):
+            return float(value)
+    return float("nan")
+
+
+def plot_feature_scores(feature_set: FeatureSet, path: Path) -> None:
+    """Bar chart of every candidate's F-statistic, selected ones highlighted."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    scores = np.nan_to_num(np.asarray(feature_set.candidate_scores, dtype=float), nan=0.0)
+    selected = set(feature_set.selected_indices)
+    fig, ax = plt.subplots(figsize=(max(6, 0.35 * len(scores)), 3.5))
+    ax.bar(range(len(scores)), scores, color=["tab:red" if i in selected else "tab:gray" for i in range(len(scores))])
+    ax.set_xticks(range(len(scores)), feature_set.candidate_names, rotation=60, ha="right", fontsize=8)
+    ax.set_ylabel("F-statistic")
+    ax.set_title(f"candidate features ({feature_set.env_id}); selected in red")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_epoch_returns(returns: list[float], expert_return: float, path: Path, *, title: str) -> None:
+    """True return of the learned policy per IRL epoch, with the expert's return as a line."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(range(1, len(returns) + 1), returns, marker="o", label="learned policy (true reward)")
+    ax.axhline(expert_return, color="tab:green", linestyle="--", label="expert demonstrations")
+    ax.set_xlabel("IRL epoch")
+    ax.set_ylabel("mean true return")
+    ax.set_title(title)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def print_summary(summary: dict[str, Any]) -> None:
+    """Human-readable end-of-run summary."""
+    print(f"\n== {summary['env_id']} (seed {summary['seed']}) ==")
+    print("features chosen: " + ", ".join(f"{f['name']} (F={f['score']:.1f})" for f in summary["features"]))
+    print("return per epoch: " + ", ".join(f"{r:.1f}" for r in summary["epoch_returns"]))
+    print(f"expert return:  {summary['expert_return_mean']:.1f} ± {summary['expert_return_std']:.1f} "
+          f"({summary['expert_episodes']} recorded episodes)")
+    print(f"learned return: {summary['learned_return_mean']:.1f} ± {summary['learned_return_std']:.1f} "
+          f"(true reward, {len(summary['test_seeds'])} held-out test seeds)")
+    print(f"2-D Wasserstein distance expert vs learner: {summary['wasserstein_2d']:.3f}")
+    timings = summary.get("timings", {})
+    print("wall time: " + ", ".join(f"{k[:-2]} {v:.0f} s" for k, v in timings.items()))
