@@ -1,0 +1,40 @@
+"""Print each IRL epoch's reward weights by feature name: run it beside a running `irl` node.
+
+    .venv/bin/python examples/watch_reward_weights.py
+"""
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from feature4irl_msgs.msg import RewardWeights
+
+# Same QoS as the irl node's publisher: latched, so the latest weights arrive even if we start late.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class WeightWatcher(Node):
+    def __init__(self) -> None:
+        super().__init__("reward_weight_watcher")
+        self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_weights, LATCHED)
+
+    def on_weights(self, msg: RewardWeights) -> None:
+        terms = "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights))
+        self.get_logger().info(f"epoch {msg.epoch} (gap {msg.gap_norm:.3f}): {terms}")
+
+
+def main() -> None:
+    rclpy.init()
+    node = WeightWatcher()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
