@@ -4,11 +4,10 @@
 """
 
 import rclpy
+from feature4irl_msgs.msg import RewardWeights
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-
-from feature4irl_msgs.msg import RewardWeights
 
 # Same QoS as the irl node's publisher: latched, so the latest weights arrive even if we start late.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -20,7 +19,7 @@ class WeightWatcher(Node):
         self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_weights, LATCHED)
 
     def on_weights(self, msg: RewardWeights) -> None:
-        terms = "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights))
+        terms = "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights, strict=True))
         self.get_logger().info(f"epoch {msg.epoch} (gap {msg.gap_norm:.3f}): {terms}")
 
 
