@@ -517,3 +517,39 @@ def polynomial_parts(basis: Basis) -> tuple[int, bool]:
         found = [polynomial_parts(p) for p in basis.parts]
         return max(d for d, _ in found), any(c for _, c in found)
     return 0, False
+
+
+BASIS_KINDS = ("polynomial", "rbf", "fourier")
+
+
+def build_basis(
+    spec: str,
+    z: FloatArray,
+    *,
+    degree: int = 2,
+    include_constant: bool = False,
+    n_rbf: int = 10,
+    rbf_width: float | None = None,
+    n_fourier: int = 10,
+    fourier_lengthscale: float = 1.0,
+    seed: int = 0,
+) -> Basis:
+    """A basis from a "+"-joined spec such as ``polynomial`` or ``polynomial+rbf+fourier``.
+
+    ``z``: ``(N, d)`` normalised demonstration states (RBF centres are drawn from them). Each part gets
+    its own seed derived from ``seed`` so adding a part does not change the others.
+    """
+    kinds = [part.strip() for part in spec.split("+")]
+    unknown = [k for k in kinds if k not in BASIS_KINDS]
+    if unknown or len(set(kinds)) != len(kinds):
+        raise BasisError(f"basis spec '{spec}': use distinct parts among {', '.join(BASIS_KINDS)} joined by '+'")
+    d = z.shape[1]
+    parts: list[Basis] = []
+    for kind in kinds:
+        if kind == "polynomial":
+            parts.append(PolynomialBasis.full(d, degree, include_constant))
+        elif kind == "rbf":
+            parts.append(RBFBasis.fit(z, n_rbf, rbf_width, seed=seed + 1))
+        else:
+            parts.append(FourierBasis.random(d, n_fourier, fourier_lengthscale, seed=seed + 2))
+    return parts[0] if len(parts) == 1 else MixedBasis(tuple(parts))

@@ -30,11 +30,16 @@ class FeatureSetError(ValueError):
     """An inconsistent feature set or spec; the message names the fix."""
 
 
-def _float_or_none(value: float) -> float | None:
-    return None if math.isnan(value) else float(value)
+def _float_or_none(value: float) -> float | str | None:
+    """JSON has no NaN/inf: NaN (excluded candidate) -> None, ±inf (perfect fit) -> "inf"/"-inf"."""
+    if math.isnan(value):
+        return None
+    if math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return float(value)
 
 
-def _float_from_json(value: float | None) -> float:
+def _float_from_json(value: float | str | None) -> float:
     return float("nan") if value is None else float(value)
 
 

@@ -1,0 +1,182 @@
+"""Gaussian kernel density of demonstration states and per-trajectory labels ``H_i``.
+
+Approximation (documented in ``docs/selection.md``): the density is the Gaussian KDE of a seeded random
+*reference subset* of ``n_reference`` states (all states when there are fewer), scored exactly on every
+demonstration state with chunked float32 distance matrices and a stable log-sum-exp. The KDE of a random
+subset is an unbiased estimate of the full KDE; ``benchmarks/bench_selection.py`` prints the rank
+correlation of the resulting labels and F-ranking against the exact full KDE.
+
+The kernel is isotropic, ``N(0, bandwidth^2 I)``, on states standardised per entry (zero mean, unit
+std over all demonstration states), so one bandwidth fits every task.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from feature4irl_ros.core.demos import Demonstrations
+
+FloatArray = NDArray[np.float64]
+BANDWIDTH_RULES = ("scott", "silverman")
+AGGREGATES = ("mean", "sum")
+_CHUNK_ELEMENTS = 2_000_000  # kernel-matrix entries per chunk: 8 MB float32, bounded memory
+
+
+class DensityError(ValueError):
+    """Unusable density settings or data; the message names the fix."""
+
+
+def resolve_bandwidth(bandwidth: float | str, n_samples: int, dim: int) -> float:
+    """A bandwidth in standardised units: a positive number, or Scott's / Silverman's rule for ``n_samples``."""
+    if isinstance(bandwidth, str):
+        if bandwidth == "scott":
+            return float(n_samples ** (-1.0 / (dim + 4)))
+        if bandwidth == "silverman":
+            return float((n_samples * (dim + 2) / 4.0) ** (-1.0 / (dim + 4)))
+        raise DensityError(f"bandwidth '{bandwidth}' unknown: give a number > 0 or one of {BANDWIDTH_RULES}")
+    value = float(bandwidth)
+    if not (math.isfinite(value) and value > 0):
+        raise DensityError(f"bandwidth must be finite and > 0, got {bandwidth}")
+    return value
+
+
+def standardize(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(z, mean, std)`` with ``z = (points - mean) / std``; constant columns keep std 1."""
+    mean = points.mean(axis=0)
+    std = points.std(axis=0)
+    std = np.where(std > 0, std, 1.0)
+    return (points - mean) / std, mean, std
+
+
+@dataclass(frozen=True)
+class GaussianKDE:
+    """Isotropic Gaussian KDE ``p(x) = 1/M sum_m N(x; r_m, h^2 I)`` over reference points ``r`` (M, d)."""
+
+    references: FloatArray
+    bandwidth: float
+
+    @classmethod
+    def fit(cls, points: FloatArray, bandwidth: float, *, n_reference: int | None, seed: int) -> GaussianKDE:
+        """References: all ``points`` or ``n_reference`` of them drawn without replacement (seeded)."""
+        if n_reference is not None and n_reference < 1:
+            raise DensityError(f"n_reference must be >= 1 or None (all states), got {n_reference}")
+        if n_reference is None or n_reference >= points.shape[0]:
+            references = points
+        else:
+            rng = np.random.default_rng(seed)
+            references = points[np.sort(rng.choice(points.shape[0], n_reference, replace=False))]
+        return cls(np.ascontiguousarray(references), bandwidth)
+
+    def log_density(self, x: FloatArray) -> FloatArray:
+        """``(N, d)`` -> ``(N,)`` log p(x), in chunks so memory stays ~``_CHUNK_ELEMENTS`` floats.
+
+        log N(x; r, h^2 I) = x'.r' - |r'|^2/2 - |x'|^2/2 + const with x' = x/h, r' = r/h: one float32 GEMM
+        with an augmented column gives the first two terms; the row term is added after the log-sum-exp.
+        """
+        h = self.bandwidth
+        refs = self.references / h
+        m, d = refs.shape
+        left = np.empty((x.shape[0], d + 1), dtype=np.float32)
+        left[:, :d] = x / h
+        left[:, d] = 1.0
+        right = np.empty((d + 1, m), dtype=np.float32)
+        right[:d] = refs.T
+        right[d] = -0.5 * np.einsum("ij,ij->i", refs, refs)
+        row_term = -0.5 * np.einsum("ij,ij->i", x / h, x / h)
+        log_norm = -math.log(m) - 0.5 * d * math.log(2.0 * math.pi * h**2)
+        out = np.empty(x.shape[0], dtype=np.float64)
+        step = max(1, _CHUNK_ELEMENTS // m)
+        for start in range(0, x.shape[0], step):
+            block = left[start : start + step] @ right
+            peak = block.max(axis=1, keepdims=True)
+            block -= peak
+            np.exp(block, out=block)
+            total = block.sum(axis=1, dtype=np.float64)
+            out[start : start + step] = np.log(total) + peak[:, 0]
+        return out + row_term + log_norm
+
+
+def scored_positions(lengths: NDArray[np.int64], max_scored: int | None) -> NDArray[np.int64]:
+    """Row indices (into the stacked states) of the states whose density is evaluated.
+
+    All states when ``max_scored`` is None or not exceeded; else ``ceil(T_i / stride)`` evenly spaced
+    states per episode (centred in their stride, so a short episode is never represented by its reset
+    state alone), ``stride = ceil(total / max_scored)``.
+    """
+    total = int(lengths.sum())
+    if max_scored is None or total <= max_scored:
+        return np.arange(total, dtype=np.int64)
+    if max_scored < len(lengths):
+        raise DensityError(f"max_scored_states={max_scored} is below the {len(lengths)} episodes: raise it")
+    stride = math.ceil(total / max_scored)
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    rows = []
+    for start, length in zip(starts.tolist(), lengths.tolist(), strict=True):
+        count = math.ceil(length / stride)
+        rows.append(start + ((np.arange(count) + 0.5) * length / count).astype(np.int64))
+    return np.concatenate(rows)
+
+
+def aggregate_per_trajectory(values: FloatArray, lengths: NDArray[np.int64], how: str) -> FloatArray:
+    """Per-state ``(sum T_i, ...)`` values -> ``(n_traj, ...)`` per-trajectory sums or per-step means."""
+    if how not in AGGREGATES:
+        raise DensityError(f"aggregate '{how}' unknown: use 'mean' (length-independent) or 'sum' (the paper)")
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    sums = np.add.reduceat(values, starts, axis=0)
+    if how == "sum":
+        return sums
+    denominator = lengths.astype(np.float64).reshape((-1,) + (1,) * (values.ndim - 1))
+    return sums / denominator
+
+
+@dataclass(frozen=True)
+class TrajectoryLabels:
+    """``labels`` ``(n_traj,)`` H_i; ``state_log_density`` log p̂ of the ``scored_rows`` states; settings."""
+
+    labels: FloatArray
+    state_log_density: FloatArray
+    scored_rows: NDArray[np.int64]
+    bandwidth: float
+    n_reference: int
+    aggregate: str
+
+
+def trajectory_labels(
+    demos: Demonstrations,
+    *,
+    bandwidth: float | str = 0.3,
+    n_reference: int | None = 2000,
+    max_scored_states: int | None = 20000,
+    aggregate: str = "mean",
+    points: FloatArray | None = None,
+    seed: int = 0,
+) -> TrajectoryLabels:
+    """H_i = per-step mean (or sum) over t of log p̂(s_t) for every episode.
+
+    ``points``: ``(sum T_i, q)`` space to fit the density in (default: the states); it is standardised
+    here. ``bandwidth``: in standardised units, or "scott"/"silverman" from the total state count.
+    ``n_reference``/``max_scored_states``: the approximation budget (None = exact, all states).
+    With ``aggregate="sum"`` the label is ``T_i`` times the mean over the scored states.
+    """
+    raw = demos.all_states() if points is None else np.asarray(points, dtype=np.float64)
+    if raw.ndim != 2 or raw.shape[0] != demos.total_states:
+        raise DensityError(f"points have shape {raw.shape} for {demos.total_states} demonstration states")
+    if not np.all(np.isfinite(raw)):
+        raise DensityError("density points contain NaN or inf: repair the demonstrations or candidate features")
+    if aggregate not in AGGREGATES:
+        raise DensityError(f"aggregate '{aggregate}' unknown: use 'mean' (length-independent) or 'sum' (the paper)")
+    z, _, _ = standardize(raw)
+    h = resolve_bandwidth(bandwidth, z.shape[0], z.shape[1])
+    kde = GaussianKDE.fit(z, h, n_reference=n_reference, seed=seed)
+    lengths = demos.lengths
+    rows = scored_positions(lengths, max_scored_states)
+    log_p = kde.log_density(z[rows])
+    episode = np.repeat(np.arange(len(lengths)), lengths)[rows]
+    counts = np.bincount(episode, minlength=len(lengths)).astype(np.float64)
+    means = np.bincount(episode, weights=log_p, minlength=len(lengths)) / counts
+    labels = means if aggregate == "mean" else means * lengths
+    return TrajectoryLabels(labels, log_p, rows, h, int(kde.references.shape[0]), aggregate)

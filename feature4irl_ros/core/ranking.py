@@ -1,0 +1,145 @@
+"""F-statistic ranking of candidate trajectory features against labels H, and automatic choice of k."""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+K_RULES = ("cv", "elbow")
+LOG = logging.getLogger(__name__)
+MIN_TRAJECTORIES = 3
+
+
+class RankingError(ValueError):
+    """Ranking cannot be computed (too few trajectories, constant labels, bad k); the message names the fix."""
+
+
+@dataclass(frozen=True)
+class Ranking:
+    """``scores`` ``(n_candidates,)`` F-statistics (NaN where excluded); ``order`` valid candidates, best first."""
+
+    scores: FloatArray
+    order: tuple[int, ...]
+    excluded: dict[int, str] = field(default_factory=dict)
+
+
+def f_statistics(features: FloatArray, labels: FloatArray, names: tuple[str, ...] | None = None) -> Ranking:
+    """Univariate regression F-test of every column of ``features`` ``(n, c)`` against ``labels`` ``(n,)``.
+
+    Same statistic as ``sklearn.feature_selection.f_regression``: ``F = r^2 / (1 - r^2) * (n - 2)``. Columns
+    with zero variance have no F; they are excluded with a logged reason (NaN score), never ranked.
+    A perfect correlation gives ``inf``. Ties keep the candidate order, so the ranking is deterministic.
+    """
+    X = np.asarray(features, dtype=np.float64)
+    y = np.asarray(labels, dtype=np.float64)
+    if X.ndim != 2 or y.ndim != 1 or X.shape[0] != y.shape[0]:
+        raise RankingError(f"features {X.shape} and labels {y.shape} must be (n, c) and (n,)")
+    n, c = X.shape
+    if n < MIN_TRAJECTORIES:
+        raise RankingError(
+            f"{n} trajectories: the F-test needs at least {MIN_TRAJECTORIES}; record more demonstration episodes"
+        )
+    if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+        raise RankingError("trajectory features or labels contain NaN/inf: check the demonstrations")
+    yc = y - y.mean()
+    if not np.any(yc) or np.sqrt(np.mean(yc**2)) <= 1e-12 * max(1.0, float(np.abs(y).max())):
+        raise RankingError(
+            "all trajectories have the same density label H, so no feature can explain it: use more varied "
+            "demonstrations or a smaller KDE bandwidth"
+        )
+    Xc = X - X.mean(axis=0)
+    std = np.sqrt(np.mean(Xc**2, axis=0))
+    scale = np.maximum(1.0, np.abs(X).max(axis=0))
+    constant = std <= 1e-12 * scale
+    scores = np.full(c, np.nan)
+    excluded: dict[int, str] = {}
+    for j in np.flatnonzero(constant).tolist():
+        label = names[j] if names else f"candidate {j}"
+        excluded[j] = "zero variance across trajectories (F undefined)"
+        LOG.info("excluding %s from the ranking: %s", label, excluded[j])
+    keep = ~constant
+    if np.any(keep):
+        r = (Xc[:, keep].T @ yc) / (np.sqrt(np.sum(Xc[:, keep] ** 2, axis=0)) * np.sqrt(np.sum(yc**2)))
+        r2 = np.clip(r**2, 0.0, 1.0)
+        with np.errstate(divide="ignore"):
+            scores[keep] = np.where(r2 < 1.0, r2 / (1.0 - r2) * (n - 2), np.inf)
+    valid = np.flatnonzero(keep)
+    # Stable sort on -score: equal scores keep candidate order.
+    order = tuple(int(i) for i in valid[np.argsort(-scores[valid], kind="stable")])
+    return Ranking(scores, order, excluded)
+
+
+def cv_r2_curve(features: FloatArray, labels: FloatArray, order: tuple[int, ...], max_k: int, *,
+                folds: int = 5, seed: int = 0) -> FloatArray:
+    """``(max_k,)`` cross-validated R² of least squares ``H ~ 1 + top-k features`` for k = 1..max_k."""
+    n = features.shape[0]
+    folds = max(2, min(folds, n))
+    perm = np.random.default_rng(seed).permutation(n)
+    assignment = np.empty(n, dtype=np.int64)
+    assignment[perm] = np.arange(n) % folds
+    y = np.asarray(labels, dtype=np.float64)
+    curve = np.empty(max_k)
+    for k in range(1, max_k + 1):
+        X = features[:, list(order[:k])]
+        residual = 0.0
+        total = 0.0
+        for f in range(folds):
+            train, test = assignment != f, assignment == f
+            mu, sd = X[train].mean(0), X[train].std(0)
+            sd = np.where(sd > 0, sd, 1.0)
+            design = np.column_stack([np.ones(int(train.sum())), (X[train] - mu) / sd])
+            coef, *_ = np.linalg.lstsq(design, y[train], rcond=None)
+            prediction = np.column_stack([np.ones(int(test.sum())), (X[test] - mu) / sd]) @ coef
+            residual += float(np.sum((y[test] - prediction) ** 2))
+            total += float(np.sum((y[test] - y[train].mean()) ** 2))
+        curve[k - 1] = 1.0 - residual / total if total > 0 else 0.0
+    return curve
+
+
+def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule: str = "cv",
+             max_k: int | None = None, tolerance: float = 0.01, seed: int = 0) -> tuple[int, dict[str, object]]:
+    """Automatic k and the evidence for it.
+
+    ``cv``: smallest k whose 5-fold CV R² (features added in rank order) is within ``tolerance`` of the best
+    over k = 1..max_k. ``elbow``: k before the largest drop of log10 F between consecutive ranks.
+    ``max_k`` defaults to min(10, valid candidates, n_traj // 5 (at least 1)).
+    """
+    if rule not in K_RULES:
+        raise RankingError(f"k rule '{rule}' unknown: use one of {', '.join(K_RULES)} or give k")
+    valid = len(ranking.order)
+    if valid == 0:
+        raise RankingError("every candidate has zero variance across trajectories: nothing to select")
+    limit = min(10, valid, max(1, features.shape[0] // 5)) if max_k is None else min(int(max_k), valid)
+    if limit < 1:
+        raise RankingError(f"max_k must be >= 1, got {max_k}")
+    if rule == "elbow":
+        top = ranking.scores[list(ranking.order[: limit + 1])]
+        logs = np.log10(np.maximum(np.where(np.isinf(top), np.finfo(float).max, top), 1e-300))
+        if limit == 1 or len(logs) < 2:
+            return 1, {"rule": "elbow", "max_k": limit}
+        drops = logs[:-1] - logs[1:]
+        k = int(np.argmax(drops[:limit])) + 1
+        return k, {"rule": "elbow", "max_k": limit, "log10_drops": [float(v) for v in drops]}
+    curve = cv_r2_curve(features, labels, ranking.order, limit, seed=seed)
+    best = float(curve.max())
+    k = int(np.flatnonzero(curve >= best - tolerance)[0]) + 1
+    return k, {"rule": "cv", "max_k": limit, "tolerance": tolerance, "cv_r2": [float(v) for v in curve]}
+
+
+def check_k(k: int, ranking: Ranking, n_candidates: int) -> int:
+    """A given k, validated against the candidates that can be ranked."""
+    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
+        raise RankingError(f"k must be a positive integer, got {k!r}")
+    if k > n_candidates:
+        raise RankingError(f"k={k} is larger than the {n_candidates} candidates: lower k or raise the degree")
+    if k > len(ranking.order):
+        raise RankingError(
+            f"k={k} but only {len(ranking.order)} of {n_candidates} candidates vary across trajectories "
+            f"(excluded: {len(ranking.excluded)}): lower k"
+        )
+    return int(k)
+
