@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +22,7 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     model = ExpertPolicy.load(checkpoint.policy_path).model
     result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
     distance = wasserstein_2d(demos.all_states(), episodes.all_states())
-    history = [json.loads(p.read_text()) for p in sorted(irl_dir.glob("epoch_*/state.json"))]
+    history = checkpoint.state.get("history", [])
     summary: dict[str, Any] = {
         "features": [{"name": n, "score": s} for n, s in zip(feature_set.names, feature_set.selected_scores,
                                                               strict=True)],
@@ -44,8 +43,8 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     return summary
 
 
-def _epoch_return(state: dict[str, Any]) -> float:
-    stats = state.get("stats", state)
+def _epoch_return(stats: dict[str, Any]) -> float:
+    """Held-out evaluation return of an epoch when it was measured, else its rollouts' true return."""
     for key in ("eval_return_mean", "true_return_mean"):
         value = stats.get(key)
         if value is not None and np.isfinite(value):
