@@ -1,0 +1,298 @@
+"""``feature4irl experiments``: the paper's Table II grid from the shipped bags.
+
+{linear, all, random, hand-picked, proposed} × tasks × seeds; every run is independent, so the grid
+runs on a local process pool (default) or on Ray (``--backend ray``, optional dependency).
+Writes ``results/<name>/results.json``, ``table.md`` (laid out like Table II, the paper's numbers
+beside ours) and ``fig3_returns.png`` / ``fig4_wasserstein.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from feature4irl_ros.core.tasks import task_settings
+
+REPO = Path(__file__).resolve().parents[1]
+METHODS = ("linear", "all", "random", "hand-picked", "proposed")
+TASKS = ("Pendulum-v1", "CartPole-v1", "Acrobot-v1")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One cell run: task, feature method, seed and budget."""
+
+    env_id: str
+    method: str
+    seed: int
+    epochs: int
+    timesteps_per_epoch: int
+    retrain: str = "warm"
+    num_rollouts: int = 20
+
+    @property
+    def name(self) -> str:
+        return f"{self.env_id}-{self.method}-seed{self.seed}"
+
+
+def grid_budget(env_id: str, *, quick: bool) -> tuple[int, int]:
+    """(epochs, timesteps per epoch) of the task's ``experiments`` entry (quick or full)."""
+    settings = task_settings(env_id).get("experiments", {})
+    entry = settings.get("quick" if quick else "full", {})
+    return int(entry.get("epochs", 3 if quick else 15)), int(entry.get("timesteps_per_epoch", 10000))
+
+
+def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
+              retrain: str = "warm") -> list[RunSpec]:
+    specs = []
+    for env_id in tasks:
+        epochs, steps = grid_budget(env_id, quick=quick)
+        specs.extend(RunSpec(env_id, method, seed, epochs, steps, retrain) for method in methods for seed in seeds)
+    return specs
+
+
+def shipped_bag(env_id: str) -> Path:
+    path = REPO / "bags" / env_id
+    if not path.exists():
+        raise FileNotFoundError(f"no shipped bag for {env_id} at {path}: record one with "
+                                f"`feature4irl record --env {env_id} --episodes N --out {path}`")
+    return path
+
+
+def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
+    """Runs one grid cell (in a worker process): IRL, then true-reward evaluation on the test seeds."""
+    import torch
+
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.baselines import baseline_feature_set
+    from feature4irl_ros.core.evaluation import evaluate_policy, model_policy, wasserstein_2d
+    from feature4irl_ros.core.learners import LearnerConfig
+    from feature4irl_ros.core.maxent import IrlConfig, MaxEntIRL
+
+    torch.set_num_threads(1)
+    spec = RunSpec(**spec_dict)
+    start = time.perf_counter()
+    demos = read_demonstrations(shipped_bag(spec.env_id))
+    features = baseline_feature_set(spec.method, spec.env_id, demos=demos, seed=spec.seed)
+    irl = MaxEntIRL(spec.env_id, features, demos, seed=spec.seed,
+                    irl=IrlConfig.from_task(spec.env_id, epochs=spec.epochs, num_rollouts=spec.num_rollouts,
+                                            eval_episodes=10),
+                    learner=LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch,
+                                                    retrain=spec.retrain),
+                    run_dir=Path(out_dir) / "runs" / spec.name)
+    result = irl.run(resume=True)
+    evaluation, episodes = evaluate_policy(model_policy(result.model, deterministic=True), spec.env_id)
+    return {
+        **dataclasses.asdict(spec),
+        "features": list(features.names),
+        "feature_set_id": features.id,
+        "true_return_mean": evaluation.mean,
+        "true_return_std": evaluation.std,
+        "test_seeds": list(evaluation.seeds),
+        "wasserstein_2d": wasserstein_2d(demos.all_states(), episodes.all_states(), seed=spec.seed),
+        "epoch_returns": [h.eval_return_mean for h in result.history],
+        "epoch_wasserstein": [h.wasserstein for h in result.history],
+        "env_steps": result.history[-1].env_steps if result.history else 0,
+        "irl_wall_s": result.wall_s,
+        "wall_s": time.perf_counter() - start,
+        "demo_episodes": len(demos),
+    }
+
+
+def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", workers: int | None = None,
+             address: str | None = None, on_result: Callable[[dict[str, Any]], None] | None = None) -> list[dict]:
+    """Runs every spec (skipping ones already in ``out/cells/``) and returns all results."""
+    cells = out / "cells"
+    cells.mkdir(parents=True, exist_ok=True)
+    results: list[dict[str, Any]] = []
+    todo = []
+    for spec in specs:
+        done = cells / f"{spec.name}.json"
+        if done.exists():
+            results.append(json.loads(done.read_text()))
+        else:
+            todo.append(spec)
+
+    def keep(result: dict[str, Any]) -> None:
+        name = RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec)}).name
+        (cells / f"{name}.json").write_text(json.dumps(result, indent=2) + "\n")
+        results.append(result)
+        if on_result is not None:
+            on_result(result)
+
+    if backend == "ray":
+        for result in _run_on_ray(todo, out, address=address):
+            keep(result)
+    elif backend == "local":
+        n = workers or max(1, (os.cpu_count() or 1))
+        with ProcessPoolExecutor(max_workers=n) as pool:
+            futures = [pool.submit(run_one, dataclasses.asdict(spec), str(out)) for spec in todo]
+            for future in futures:
+                keep(future.result())
+    else:
+        raise ValueError(f"unknown backend '{backend}': choose local or ray")
+    return results
+
+
+def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> list[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError as error:
+        raise RuntimeError("the ray backend needs Ray: .venv/bin/pip install -r requirements/requirements-ray.txt") \
+            from error
+    started_here = not ray.is_initialized()
+    if started_here:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                 runtime_env={"env_vars": {"PYTHONPATH": str(REPO)}})
+    try:
+        remote = ray.remote(num_cpus=1)(run_one)
+        refs = [remote.remote(dataclasses.asdict(spec), str(out)) for spec in specs]
+        return list(ray.get(refs))
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+def summarise(results: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
+    """``{env: {method: {mean, std, n, wasserstein, env_steps}}}`` over seeds."""
+    table: dict[str, dict[str, dict[str, float]]] = {}
+    for env_id in sorted({r["env_id"] for r in results}):
+        for method in METHODS:
+            cell = [r for r in results if r["env_id"] == env_id and r["method"] == method]
+            if not cell:
+                continue
+            means = np.array([r["true_return_mean"] for r in cell])
+            table.setdefault(env_id, {})[method] = {
+                "mean": float(means.mean()), "std": float(means.std()), "n": len(cell),
+                "wasserstein": float(np.mean([r["wasserstein_2d"] for r in cell])),
+                "env_steps": float(np.mean([r["env_steps"] for r in cell])),
+            }
+    return table
+
+
+def markdown_table(table: dict[str, dict[str, dict[str, float]]], *, label: str) -> str:
+    """Table II layout: rows = tasks, columns = methods, ours (mean ± std over seeds) | paper."""
+    lines = [f"**{label}** — mean true return over 10 held-out test episodes; mean ± std over seeds (n = seeds).",
+             "", "| task | " + " | ".join(METHODS) + " | SB3 benchmark |",
+             "|---|" + "---|" * (len(METHODS) + 1)]
+    for env_id, cells in table.items():
+        paper = task_settings(env_id).get("paper_results", {})
+        row = []
+        for method in METHODS:
+            cell = cells.get(method)
+            ours = f"{cell['mean']:.1f} ± {cell['std']:.1f} (n={int(cell['n'])})" if cell else "—"
+            row.append(f"{ours}<br>paper {paper.get(method, '—')}")
+        lines.append(f"| {env_id} | " + " | ".join(row) + f" | {paper.get('sb3_benchmark', '—')} |")
+    lines += ["", "2-D Wasserstein distance to the expert states (mean over seeds):", "",
+              "| task | " + " | ".join(METHODS) + " |", "|---|" + "---|" * len(METHODS)]
+    for env_id, cells in table.items():
+        lines.append(f"| {env_id} | " + " | ".join(
+            f"{cells[m]['wasserstein']:.3f}" if m in cells else "—" for m in METHODS) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot_figures(results: Sequence[dict[str, Any]], out: Path) -> None:
+    """Fig. 3 (true return per epoch per method, mean over seeds) and Fig. 4 (Wasserstein per method)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tasks = sorted({r["env_id"] for r in results})
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 3.8), squeeze=False)
+    for ax, env_id in zip(axes[0], tasks, strict=True):
+        for method in METHODS:
+            runs = [r["epoch_returns"] for r in results if r["env_id"] == env_id and r["method"] == method]
+            if runs:
+                length = min(len(r) for r in runs)
+                curve = np.nanmean(np.array([r[:length] for r in runs], dtype=float), axis=0)
+                ax.plot(range(1, length + 1), curve, marker=".", label=method)
+        ax.set_title(env_id)
+        ax.set_xlabel("IRL epoch")
+        ax.set_ylabel("mean true return (10 test episodes)")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig3_returns.png", dpi=110)
+    plt.close(fig)
+    table = summarise(results)
+    fig, axes = plt.subplots(1, len(tasks), figsize=(5 * len(tasks), 3.5), squeeze=False)
+    for ax, env_id in zip(axes[0], tasks, strict=True):
+        methods = [m for m in METHODS if m in table[env_id]]
+        ax.bar(methods, [table[env_id][m]["wasserstein"] for m in methods], color="tab:blue")
+        ax.set_title(env_id)
+        ax.set_ylabel("2-D Wasserstein distance")
+        ax.tick_params(axis="x", rotation=30)
+    fig.tight_layout()
+    fig.savefig(out / "fig4_wasserstein.png", dpi=110)
+    plt.close(fig)
+
+
+def versions() -> dict[str, str]:
+    import gymnasium
+    import sklearn
+    import stable_baselines3
+    import torch
+
+    from feature4irl_ros import __version__
+
+    return {"feature4irl_ros": __version__, "python": platform.python_version(), "torch": torch.__version__,
+            "gymnasium": gymnasium.__version__, "stable_baselines3": stable_baselines3.__version__,
+            "scikit_learn": sklearn.__version__, "numpy": np.__version__}
+
+
+def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, command: str) -> None:
+    table = summarise(results)
+    (out / "results.json").write_text(json.dumps({"label": label, "command": command, "versions": versions(),
+                                                  "summary": table, "runs": list(results)}, indent=2) + "\n")
+    (out / "table.md").write_text(markdown_table(table, label=label))
+    plot_figures(results, out)
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser("experiments", help="reproduce Table II: feature methods × tasks × seeds")
+    parser.add_argument("--name", default=None, help="results/<name>/ (default full or quick)")
+    parser.add_argument("--quick", action="store_true", help="reduced grid (≤ 15 min on 2 cores)")
+    parser.add_argument("--tasks", nargs="+", default=None, choices=TASKS)
+    parser.add_argument("--methods", nargs="+", default=None, choices=METHODS)
+    parser.add_argument("--seeds", nargs="+", type=int, default=None)
+    parser.add_argument("--retrain", default="warm", choices=("warm", "fresh"))
+    parser.add_argument("--backend", default="local", choices=("local", "ray"))
+    parser.add_argument("--address", default=None, help="Ray cluster address (default: start a local one)")
+    parser.add_argument("--workers", type=int, default=None, help="local processes (default: CPU count)")
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    import sys
+
+    quick = bool(args.quick)
+    tasks = args.tasks or list(TASKS)
+    methods = args.methods or (["linear", "proposed"] if quick else list(METHODS))
+    seeds = args.seeds or ([0] if quick else [0, 1, 2])
+    name = args.name or ("quick" if quick else "full")
+    out = REPO / "results" / name
+    out.mkdir(parents=True, exist_ok=True)
+    specs = make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain)
+    print(f"[experiments] {len(specs)} runs -> {out} (backend {args.backend})", flush=True)
+
+    def report(result: dict[str, Any]) -> None:
+        print(f"[experiments] {result['env_id']:12s} {result['method']:12s} seed {result['seed']}: "
+              f"{result['true_return_mean']:8.1f} ± {result['true_return_std']:6.1f}  "
+              f"W2d {result['wasserstein_2d']:.3f}  {result['wall_s']:.0f} s", flush=True)
+
+    results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report)
+    label = "QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid"
+    write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]))
+    print((out / "table.md").read_text())
+    return 0
