@@ -198,3 +198,39 @@ def wasserstein_2d(expert_states: FloatArray, learner_states: FloatArray, *, max
     cost = cdist(pa, pb)
     rows, cols = linear_sum_assignment(cost)
     return float(cost[rows, cols].mean())
+
+
+def plot_history(history: Sequence[object], path: str, *, threshold: float | None = None,
+                 expert_return: float | None = None, title: str = "") -> None:
+    """PNG with true return per epoch (rollouts and test episodes, mean ± std) and the 2-D Wasserstein distance.
+
+    ``history``: :class:`~feature4irl_ros.core.maxent.EpochStats` (any objects with those attributes).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    epochs = np.array([h.epoch for h in history])  # type: ignore[attr-defined]
+
+    def series(name: str) -> FloatArray:
+        return np.array([getattr(h, name) for h in history], dtype=np.float64)
+
+    fig, (ax_ret, ax_w) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for prefix, label in (("true_return", "rollouts (train seeds)"), ("eval_return", "test seeds")):
+        mean, std = series(f"{prefix}_mean"), series(f"{prefix}_std")
+        if np.all(np.isnan(mean)):
+            continue
+        ax_ret.plot(epochs, mean, marker="o", ms=3, label=label)
+        ax_ret.fill_between(epochs, mean - std, mean + std, alpha=0.2)
+    if threshold is not None:
+        ax_ret.axhline(threshold, color="k", ls="--", lw=1, label="threshold")
+    if expert_return is not None:
+        ax_ret.axhline(expert_return, color="g", ls=":", lw=1, label="expert")
+    ax_ret.set(xlabel="IRL epoch", ylabel="true return", title=title or "true return per epoch")
+    ax_ret.legend(fontsize=8)
+    ax_w.plot(epochs, series("wasserstein"), marker="o", ms=3, color="tab:red")
+    ax_w.set(xlabel="IRL epoch", ylabel="W1 (PCA-2D, expert z-units)", title="expert vs learner states")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

@@ -93,6 +93,7 @@ class EpochStats:
     """What one epoch produced (``theta`` = weights after the update; returns in true-reward units)."""
 
     epoch: int
+    feature_names: tuple[str, ...]
     theta: tuple[float, ...]
     theta_before: tuple[float, ...]
     gap: tuple[float, ...]
@@ -111,6 +112,11 @@ class EpochStats:
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EpochStats:
+        tuples = ("feature_names", "theta", "theta_before", "gap")
+        return cls(**{k: tuple(v) if k in tuples else v for k, v in data.items()})
 
 
 @dataclass
@@ -199,7 +205,9 @@ class MaxEntIRL:
     def run_spec(self) -> dict[str, Any]:
         """What identifies this run (checked on resume)."""
         return {"env_id": self.env_id, "seed": self.seed, "feature_set_id": self.features.id,
-                "feature_names": list(self.features.names), "irl": dataclasses.asdict(self.irl),
+                "feature_names": list(self.features.names),
+                # epochs is left out so a finished run can be extended by resuming it with more epochs
+                "irl": {k: v for k, v in dataclasses.asdict(self.irl).items() if k != "epochs"},
                 "learner": self.learner.to_dict(), "demo_episodes": len(self.demos),
                 "demo_states": self.demos.total_states}
 
@@ -232,8 +240,7 @@ class MaxEntIRL:
             if resume and self.run_dir.latest_epoch() is not None:
                 ckpt = self.run_dir.load()
                 theta = np.array(ckpt.state["theta"], dtype=np.float64)
-                history = [EpochStats(**{**h, "theta": tuple(h["theta"]), "theta_before": tuple(h["theta_before"]),
-                                         "gap": tuple(h["gap"])}) for h in ckpt.state["history"]]
+                history = [EpochStats.from_dict(h) for h in ckpt.state["history"]]
                 env_steps = int(ckpt.state["env_steps"])
                 wall_offset = float(ckpt.state["wall_s"])
                 first_epoch = ckpt.epoch + 1
@@ -289,7 +296,8 @@ class MaxEntIRL:
                                       seed=train_seeds(self.seed, _ROLLOUT, epoch, 0)[0])
             returns = rollouts.true_returns()
             stats = EpochStats(
-                epoch=epoch, theta=tuple(theta.tolist()), theta_before=tuple(theta_before.tolist()),
+                epoch=epoch, feature_names=tuple(self.features.names), theta=tuple(theta.tolist()),
+                theta_before=tuple(theta_before.tolist()),
                 gap=tuple(gap.tolist()), gap_norm=float(np.linalg.norm(gap)), learning_rate=alpha,
                 reward_scale=reward_scale(theta_before) if cfg.normalize_reward else 1.0,
                 true_return_mean=float(returns.mean()), true_return_std=float(returns.std()),

@@ -124,7 +124,7 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self.theta = check_theta(theta, len(features.names))
         self._true_returns = np.zeros(self.num_envs)
         self._learned_returns = np.zeros(self.num_envs)
-        self._lengths: NDArray[np.int64] = np.zeros(self.num_envs, dtype=np.int64)
+        self._lengths: np.ndarray = np.zeros(self.num_envs, dtype=np.int64)
 
     @property
     def scale(self) -> float:
@@ -144,11 +144,15 @@ class LearnedRewardVecEnv(VecEnvWrapper):
     def step_wait(self) -> VecEnvStepReturn:
         obs, true_rewards, dones, infos = self.venv.step_wait()
         next_states = np.array(obs, dtype=np.float64, copy=True).reshape(self.num_envs, -1)
-        for i in np.flatnonzero(dones):
-            terminal = infos[i].get("terminal_observation")
+        for j in np.flatnonzero(dones):
+            terminal = infos[j].get("terminal_observation")
             if terminal is not None:
-                next_states[i] = np.asarray(terminal, dtype=np.float64).reshape(-1)
+                next_states[j] = np.asarray(terminal, dtype=np.float64).reshape(-1)
         rewards = learned_reward(self.features, self.theta, next_states, normalize=self.normalize)
+        if not np.all(np.isfinite(rewards)):
+            bad = int(np.flatnonzero(~np.isfinite(rewards))[0])
+            raise RewardModelError(f"learned reward is not finite for state {next_states[bad].tolist()}: feature set "
+                                   f"{self.features.id[:12]} returned non-finite values there")
         self._true_returns += true_rewards
         self._learned_returns += rewards
         self._lengths += 1
@@ -162,6 +166,6 @@ class LearnedRewardVecEnv(VecEnvWrapper):
                 info["episode_length"] = int(self._lengths[i])
                 self._true_returns[i] = 0.0
                 self._learned_returns[i] = 0.0
-                self._lengths[i] = np.int64(0)
+                self._lengths[i] = 0
             new_infos.append(info)
         return obs, rewards.astype(np.float32), dones, new_infos
