@@ -1,0 +1,220 @@
+"""Bag writing and reading: exact round trips, the fast CDR codec against rosbags, and an independent
+read with the ``mcap`` library and its ROS 2 decoder (the bags are standard MCAP with schemas)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from feature4irl_ros.bags.cdr import decode_env_states, encode_action, encode_env_state
+from feature4irl_ros.bags.mcap_scan import scan_mcap
+from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.writer import BagWriter, EnvStateRecorder, write_demonstrations
+from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.msg_types import type_name, typestore
+
+FIXTURE = Path(__file__).resolve().parent / "data" / "fixture_bag"
+
+
+def random_demos(seed: int, *, n: int = 7, d: int = 3, m: int = 2) -> Demonstrations:
+    rng = np.random.default_rng(seed)
+    episodes = []
+    for i in range(n):
+        t = int(rng.integers(1, 30))
+        episodes.append(Episode(
+            states=rng.normal(size=(t + 1, d)) * 10.0 ** rng.integers(-5, 5),
+            actions=rng.normal(size=(t, m)),
+            rewards=rng.normal(size=t),
+            terminated=bool(i % 2), truncated=not bool(i % 2),
+            metadata={"reset_seed": int(rng.integers(0, 2**40))},
+        ))
+    return Demonstrations(tuple(episodes), tuple(f"q{i}" for i in range(d)), "Toy-v0")
+
+
+def assert_same_episodes(a: Demonstrations, b: Demonstrations) -> None:
+    assert len(a) == len(b)
+    for x, y in zip(a.episodes, b.episodes, strict=True):
+        np.testing.assert_array_equal(x.states, y.states)
+        if x.actions is None:
+            assert y.actions is None
+        else:
+            assert y.actions is not None
+            np.testing.assert_array_equal(x.actions, y.actions)
+        if x.rewards is None:
+            assert y.rewards is None
+        else:
+            assert y.rewards is not None
+            np.testing.assert_array_equal(x.rewards, y.rewards)
+        assert (x.terminated, x.truncated) == (y.terminated, y.truncated)
+
+
+def test_round_trip_is_exact(tmp_path: Path) -> None:
+    demos = random_demos(1)
+    path = write_demonstrations(tmp_path / "bag", demos, env_id="Toy-v0",
+                                custom_data={"policy_file": "expert.zip", "policy_sha256": "ab12", "seed": "1"})
+    back = read_demonstrations(path)
+    assert_same_episodes(demos, back)
+    assert back.env_id == "Toy-v0"
+    assert back.state_names == demos.state_names
+    assert [e.metadata["reset_seed"] for e in back] == [e.metadata["reset_seed"] for e in demos]
+    assert [e.metadata["episode"] for e in back] == list(range(len(demos)))
+    custom = back.metadata["custom_data"][0]
+    assert custom["policy_file"] == "expert.zip" and custom["policy_sha256"] == "ab12" and custom["seed"] == "1"
+    assert custom["env_id"] == "Toy-v0" and "feature4irl_version" in custom
+    assert back.metadata["damage"] == [] and back.metadata["dropped_episodes"] == []
+    # Also readable as a bare .mcap (custom_data then comes from the file's own metadata record).
+    bare = read_demonstrations(path / "bag.mcap")
+    assert_same_episodes(demos, bare)
+    assert bare.metadata["custom_data"][0]["policy_file"] == "expert.zip"
+
+
+def test_unknown_rewards_and_actions_and_unflagged_episodes_round_trip(tmp_path: Path) -> None:
+    rng = np.random.default_rng(2)
+    demos = Demonstrations.from_arrays([rng.normal(size=(5, 2)), rng.normal(size=(3, 2))])  # no flags, no actions
+    back = read_demonstrations(write_demonstrations(tmp_path / "bag", demos, env_id=""))
+    assert_same_episodes(demos, back)  # EpisodeSummary marks the unflagged episodes complete
+
+
+def test_several_bags_combine_in_order(tmp_path: Path) -> None:
+    a, b = random_demos(3, n=2), random_demos(4, n=3)
+    write_demonstrations(tmp_path / "a", a, env_id="Toy-v0")
+    write_demonstrations(tmp_path / "b", b, env_id="Toy-v0")
+    both = read_demonstrations([tmp_path / "a", tmp_path / "b"])
+    assert_same_episodes(a.combine(b), both)
+    assert both.metadata["bags"] == [str(tmp_path / "a"), str(tmp_path / "b")]
+
+
+def env_state_dict(rng: np.random.Generator, step: int) -> dict:
+    text = lambda: "".join(rng.choice(list("abc_-/ 0²·"), size=int(rng.integers(0, 9))))  # noqa: E731
+    return {
+        "stamp_ns": int(rng.integers(0, 2**31)) * 10**9 + int(rng.integers(0, 10**9)), "frame_id": text(), "env_id": text(),
+        "episode": int(rng.integers(0, 2**32)), "step": step,
+        "observation": rng.normal(size=int(rng.integers(1, 6))).tolist() if step >= 0 else [],
+        "action": rng.normal(size=int(rng.integers(0, 3))).tolist(), "reward": float(rng.normal()),
+        "learned_reward": float(rng.normal()), "feature_set_id": text(), "reset_seed": int(rng.integers(-2**62, 2**62)),
+        "terminated": bool(rng.random() < 0.5), "truncated": bool(rng.random() < 0.5),
+    }
+
+
+def rosbags_env_state(v: dict) -> object:
+    store = typestore()
+    header = store.types["std_msgs/msg/Header"](
+        stamp=store.types["builtin_interfaces/msg/Time"](sec=v["stamp_ns"] // 10**9, nanosec=v["stamp_ns"] % 10**9),
+        frame_id=v["frame_id"])
+    fields = {k: val for k, val in v.items() if k not in ("stamp_ns", "frame_id")}
+    fields["observation"] = np.array(fields["observation"], dtype=np.float64)
+    fields["action"] = np.array(fields["action"], dtype=np.float64)
+    return store.types[type_name("EnvState")](header=header, **fields)
+
+
+def test_fast_cdr_matches_rosbags_byte_for_byte() -> None:
+    rng = np.random.default_rng(5)
+    store = typestore()
+    for i in range(300):
+        v = env_state_dict(rng, i)
+        ours = encode_env_state(**{**v, "env_id": v["env_id"].encode(), "frame_id": v["frame_id"].encode(),
+                                   "feature_set_id": v["feature_set_id"].encode()})
+        assert ours == store.serialize_cdr(rosbags_env_state(v), type_name("EnvState")), v
+    action = store.types[type_name("Action")](
+        header=store.types["std_msgs/msg/Header"](stamp=store.types["builtin_interfaces/msg/Time"](sec=3, nanosec=4),
+                                                  frame_id="f"), episode=9, step=2, data=np.array([1.5, -2.0]))
+    assert encode_action(stamp_ns=3 * 10**9 + 4, episode=9, step=2, data=[1.5, -2.0], frame_id=b"f") == \
+        store.serialize_cdr(action, type_name("Action"))
+
+
+def test_vectorised_decoder_matches_rosbags() -> None:
+    rng = np.random.default_rng(6)
+    store = typestore()
+    values = []
+    for i in range(200):
+        v = env_state_dict(rng, i)
+        v["observation"] = rng.normal(size=4).tolist()  # one state size, as in a real bag
+        v["action"] = rng.normal(size=2).tolist() if i % 3 else []
+        v["env_id"] = "Same-v0"
+        values.append(v)
+    blobs = [store.serialize_cdr(rosbags_env_state(v), type_name("EnvState")) for v in values]
+    buf = np.frombuffer(b"".join(blobs), dtype=np.uint8)
+    sizes = np.array([len(b) for b in blobs])
+    cols = decode_env_states(buf, np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes)
+    assert cols.env_ids == ("Same-v0",)
+    for i, v in enumerate(values):
+        assert cols.episode[i] == v["episode"] and cols.step[i] == v["step"]
+        np.testing.assert_array_equal(cols.observation[i], v["observation"])
+        assert bool(cols.has_action[i]) == bool(v["action"])
+        if v["action"]:
+            np.testing.assert_array_equal(cols.action[i], v["action"])
+        assert cols.reward[i] == v["reward"] and cols.reset_seed[i] == v["reset_seed"]
+        assert (bool(cols.terminated[i]), bool(cols.truncated[i])) == (v["terminated"], v["truncated"])
+
+
+def test_independent_mcap_reader_sees_the_same_messages(tmp_path: Path) -> None:
+    demos = random_demos(7, n=4)
+    path = write_demonstrations(tmp_path / "bag", demos, env_id="Toy-v0")
+    states = []
+    counts: dict[str, int] = {}
+    with open(path / "bag.mcap", "rb") as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        assert {s.name for s in summary.schemas.values()} == {
+            type_name("EnvState"), type_name("Action"), type_name("EpisodeSummary")}
+        assert all(s.encoding == "ros2msg" for s in summary.schemas.values())
+        assert {c.message_encoding for c in summary.channels.values()} == {"cdr"}
+        assert all(c.compression == "zstd" for c in summary.chunk_indexes)
+        for _schema, channel, _message, decoded in reader.iter_decoded_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic == "/sim/state":
+                states.append(decoded)
+        metadata = {m.name: m.metadata for m in reader.iter_metadata()}
+    n_states = demos.total_states
+    n_actions = sum(len(e.actions) for e in demos)
+    assert counts == {"/sim/state": n_states, "/sim/action": n_actions, "/demo/episode": len(demos)}
+    assert summary.statistics.message_count == n_states + n_actions + len(demos)
+    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.all_states())
+    assert [s.step for s in states[:3]] == [0, 1, 2] and states[0].env_id == "Toy-v0"
+    assert "rosbag2" in metadata  # rosbag2's own record: `ros2 bag info` reads the same bag
+
+
+def test_writer_topics_types_and_messages(tmp_path: Path) -> None:
+    with BagWriter(tmp_path / "bag", custom_data={"env_id": "x"}) as writer:
+        writer.add_topic("/js", "sensor_msgs/msg/JointState")
+        writer.add_topic("/js", "sensor_msgs/msg/JointState")  # idempotent
+        header = writer.message("std_msgs/msg/Header",
+                                stamp=writer.message("builtin_interfaces/msg/Time", sec=1, nanosec=0), frame_id="")
+        writer.write("/js", writer.message("sensor_msgs/msg/JointState", header=header, name=["a"],
+                                           position=np.array([1.0]), velocity=np.array([2.0]),
+                                           effort=np.array([], dtype=np.float64)), 10)
+        recorder = EnvStateRecorder(writer, env_id="E-v0")
+        recorder.state(11, episode=0, step=0, observation=[1.0, 2.0])
+        assert writer.message_count == 2
+    assert writer.closed
+    contents = scan_mcap(tmp_path / "bag" / "bag.mcap")
+    assert contents.complete and not contents.damage
+    assert sorted(c.topic for c in contents.channels.values()) == ["/demo/episode", "/js", "/sim/action", "/sim/state"]
+    meta = (tmp_path / "bag" / "metadata.yaml").read_text()
+    assert "version: 9" in meta and "storage_identifier: mcap" in meta and "env_id: x" in meta
+
+
+def test_fixture_bag_reads_as_three_cartpole_episodes() -> None:
+    demos = read_demonstrations(FIXTURE)
+    assert demos.env_id == "CartPole-v1" and demos.state_names == ("x", "x_dot", "theta", "theta_dot")
+    assert len(demos) == 3 and all(e.terminated for e in demos)
+    for e in demos:
+        assert e.actions is not None and e.rewards is not None
+        assert e.actions.shape == (e.length - 1, 1) and set(np.unique(e.actions)) <= {0.0, 1.0}
+        np.testing.assert_array_equal(e.rewards, np.ones(e.length - 1))
+    assert [e.metadata["reset_seed"] for e in demos] == [0, 1, 2]
+    assert json.loads(demos.metadata["custom_data"][0]["state_names"]) == list(demos.state_names)
+
+
+@pytest.mark.parametrize("bad", ["not a dict", {"a": 1}])
+def test_custom_data_must_be_strings(tmp_path: Path, bad: object) -> None:
+    from feature4irl_ros.bags.errors import BagError
+
+    with pytest.raises(BagError, match="custom_data"):
+        BagWriter(tmp_path / "bag", custom_data=bad if isinstance(bad, dict) else {"k": 3})  # type: ignore[dict-item]
