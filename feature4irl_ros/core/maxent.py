@@ -116,7 +116,8 @@ class EpochStats:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> EpochStats:
         tuples = ("feature_names", "theta", "theta_before", "gap")
-        return cls(**{k: tuple(v) if k in tuples else v for k, v in data.items()})
+        values: dict[str, Any] = {k: tuple(v) if k in tuples else v for k, v in data.items()}
+        return cls(**values)
 
 
 @dataclass
