@@ -304,7 +304,8 @@ def read_demonstrations(
                 warnings.warn(report["summary"], BagDamageWarning, stacklevel=2)
             meta["damage"].append(report)
         if not result.episodes:
-            raise BagError(f"{bag.path} has no complete episode ({'; '.join(result.dropped) or 'no states'}): "
+            why = "; ".join(bag.problems + result.dropped) or "no states"
+            raise BagError(f"{bag.path} has no complete episode ({why}): "
                            "record until at least one episode ends (terminated/truncated), or for other bags "
                            "pass episode_topic= or gap_s= to split the states into episodes")
         if episodes and result.episodes[0].state_dim != episodes[0].state_dim:
