@@ -93,7 +93,7 @@ def test_sigkill_recorder_recovers_flushed_episodes_and_reports_the_loss(tmp_pat
     assert report["episodes_read"] == len(demos) and report["messages_read"] > 0
     assert "messages read" in str(caught[0].message) or "read" in str(caught[0].message)
     assert demos.metadata["custom_data"][0]["seed"] == "3"  # custom_data survives: written up front
-    with pytest.raises(BagError, match="damaged.*on_damage='warn'"):
+    with pytest.raises(BagError, match=r"damaged.*on_damage=.warn."):
         read_demonstrations(bag, on_damage="raise")
 
 

@@ -92,11 +92,13 @@ def test_several_bags_combine_in_order(tmp_path: Path) -> None:
 def env_state_dict(rng: np.random.Generator, step: int) -> dict:
     text = lambda: "".join(rng.choice(list("abc_-/ 0²·"), size=int(rng.integers(0, 9))))  # noqa: E731
     return {
-        "stamp_ns": int(rng.integers(0, 2**31)) * 10**9 + int(rng.integers(0, 10**9)), "frame_id": text(), "env_id": text(),
+        "stamp_ns": int(rng.integers(0, 2**31)) * 10**9 + int(rng.integers(0, 10**9)),
+        "frame_id": text(), "env_id": text(),
         "episode": int(rng.integers(0, 2**32)), "step": step,
         "observation": rng.normal(size=int(rng.integers(1, 6))).tolist() if step >= 0 else [],
         "action": rng.normal(size=int(rng.integers(0, 3))).tolist(), "reward": float(rng.normal()),
-        "learned_reward": float(rng.normal()), "feature_set_id": text(), "reset_seed": int(rng.integers(-2**62, 2**62)),
+        "learned_reward": float(rng.normal()), "feature_set_id": text(),
+        "reset_seed": int(rng.integers(-2**62, 2**62)),
         "terminated": bool(rng.random() < 0.5), "truncated": bool(rng.random() < 0.5),
     }
 
