@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from feature4irl_ros.core.learners import LearnerConfig, LearnerConfigError, build_learner, make_reward_venv
 from feature4irl_ros.core.feature_set import FeatureSet
+from feature4irl_ros.core.learners import LearnerConfig, LearnerConfigError, build_learner, make_reward_venv
 from feature4irl_ros.core.tasks import task_settings
 
 

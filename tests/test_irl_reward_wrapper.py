@@ -116,7 +116,7 @@ def test_constant_feature_is_appended_once() -> None:
 
 def test_wrong_state_size_and_bad_theta_are_clear_errors() -> None:
     fs3 = FeatureSet.from_names(["s0", "s2^2"], state_dim=3)
-    with pytest.raises(RewardModelError, match="size 3.*observes 4"):
+    with pytest.raises(RewardModelError, match=r"size 3.*observes 4"):
         LearnedRewardVecEnv(_venv(1), fs3, np.zeros(2))
     fs = FeatureSet.from_names(NAMES, state_dim=4)
     with pytest.raises(RewardModelError, match="3 weights for 4 features"):
