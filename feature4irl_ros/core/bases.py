@@ -423,7 +423,8 @@ class FourierBasis:
         cols = _columns(columns, self.n_outputs)
         freqs = np.asarray(self.frequencies)[cols]
         phases = np.asarray(self.phases)[cols]
-        return np.sqrt(2.0) * np.cos(z @ freqs.T + phases)
+        # Elementwise products, not a GEMM, so a column's value does not depend on which others are asked for.
+        return np.sqrt(2.0) * np.cos((z[:, None, :] * freqs[None, :, :]).sum(-1) + phases)
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "frequencies": [list(w) for w in self.frequencies], "phases": list(self.phases)}

@@ -1,10 +1,11 @@
 """Gaussian kernel density of demonstration states and per-trajectory labels ``H_i``.
 
 Approximation (documented in ``docs/selection.md``): the density is the Gaussian KDE of a seeded random
-*reference subset* of ``n_reference`` states (all states when there are fewer), scored exactly on every
-demonstration state with chunked float32 distance matrices and a stable log-sum-exp. The KDE of a random
-subset is an unbiased estimate of the full KDE; ``benchmarks/bench_selection.py`` prints the rank
-correlation of the resulting labels and F-ranking against the exact full KDE.
+*reference subset* of ``n_reference`` states, evaluated exactly (chunked float32 GEMM and a stable
+log-sum-exp) on at most ``max_scored_states`` evenly spaced states per the episodes' lengths; a
+trajectory's label is the mean over its scored states. The KDE of a random subset is an unbiased
+estimate of the full KDE. ``benchmarks/bench_selection.py`` prints the rank correlation of the labels
+and of the F-ranking against the exact KDE (all states as references, all states scored).
 
 The kernel is isotropic, ``N(0, bandwidth^2 I)``, on states standardised per entry (zero mean, unit
 std over all demonstration states), so one bandwidth fits every task.
@@ -60,16 +61,27 @@ class GaussianKDE:
     bandwidth: float
 
     @classmethod
-    def fit(cls, points: FloatArray, bandwidth: float, *, n_reference: int | None, seed: int) -> GaussianKDE:
-        """References: all ``points`` or ``n_reference`` of them drawn without replacement (seeded)."""
+    def fit(cls, points: FloatArray, bandwidth: float, *, n_reference: int | None, seed: int,
+            avoid_rows: NDArray[np.int64] | None = None) -> GaussianKDE:
+        """References: all ``points``, or ``n_reference`` of them drawn without replacement (seeded).
+
+        ``avoid_rows`` (the scored states) are left out of the draw when enough other rows remain: a
+        state that is its own reference gets a self-kernel of weight 1/M instead of the full KDE's 1/N,
+        which biases low-density states upwards (measured in docs/selection.md).
+        """
         if n_reference is not None and n_reference < 1:
             raise DensityError(f"n_reference must be >= 1 or None (all states), got {n_reference}")
         if n_reference is None or n_reference >= points.shape[0]:
-            references = points
-        else:
-            rng = np.random.default_rng(seed)
-            references = points[np.sort(rng.choice(points.shape[0], n_reference, replace=False))]
-        return cls(np.ascontiguousarray(references), bandwidth)
+            return cls(np.ascontiguousarray(points), bandwidth)
+        pool = np.arange(points.shape[0])
+        if avoid_rows is not None:
+            mask = np.ones(points.shape[0], dtype=bool)
+            mask[avoid_rows] = False
+            if int(mask.sum()) >= n_reference:
+                pool = np.flatnonzero(mask)
+        rng = np.random.default_rng(seed)
+        chosen = np.sort(rng.choice(pool, n_reference, replace=False))
+        return cls(np.ascontiguousarray(points[chosen]), bandwidth)
 
     def log_density(self, x: FloatArray) -> FloatArray:
         """``(N, d)`` -> ``(N,)`` log p(x), in chunks so memory stays ~``_CHUNK_ELEMENTS`` floats.
@@ -149,8 +161,8 @@ def trajectory_labels(
     demos: Demonstrations,
     *,
     bandwidth: float | str = 0.3,
-    n_reference: int | None = 2000,
-    max_scored_states: int | None = 20000,
+    n_reference: int | None = 4000,
+    max_scored_states: int | None = 10000,
     aggregate: str = "mean",
     points: FloatArray | None = None,
     seed: int = 0,
@@ -171,9 +183,9 @@ def trajectory_labels(
         raise DensityError(f"aggregate '{aggregate}' unknown: use 'mean' (length-independent) or 'sum' (the paper)")
     z, _, _ = standardize(raw)
     h = resolve_bandwidth(bandwidth, z.shape[0], z.shape[1])
-    kde = GaussianKDE.fit(z, h, n_reference=n_reference, seed=seed)
     lengths = demos.lengths
     rows = scored_positions(lengths, max_scored_states)
+    kde = GaussianKDE.fit(z, h, n_reference=n_reference, seed=seed, avoid_rows=rows)
     log_p = kde.log_density(z[rows])
     episode = np.repeat(np.arange(len(lengths)), lengths)[rows]
     counts = np.bincount(episode, minlength=len(lengths)).astype(np.float64)

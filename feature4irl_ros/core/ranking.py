@@ -74,46 +74,55 @@ def f_statistics(features: FloatArray, labels: FloatArray, names: tuple[str, ...
 
 
 def cv_r2_curve(features: FloatArray, labels: FloatArray, order: tuple[int, ...], max_k: int, *,
-                folds: int = 5, seed: int = 0) -> FloatArray:
-    """``(max_k,)`` cross-validated R² of least squares ``H ~ 1 + top-k features`` for k = 1..max_k."""
+                folds: int = 5, repeats: int = 4, seed: int = 0) -> tuple[FloatArray, FloatArray]:
+    """Repeated k-fold CV R² of least squares ``H ~ 1 + top-k features`` for k = 1..max_k.
+
+    Returns ``(mean, standard_error)``, each ``(max_k,)``, over the ``folds * repeats`` held-out folds
+    (the same seeded folds for every k).
+    """
     n = features.shape[0]
     folds = max(2, min(folds, n))
-    perm = np.random.default_rng(seed).permutation(n)
-    assignment = np.empty(n, dtype=np.int64)
-    assignment[perm] = np.arange(n) % folds
     y = np.asarray(labels, dtype=np.float64)
-    curve = np.empty(max_k)
+    rng = np.random.default_rng(seed)
+    assignments = []
+    for _ in range(repeats):
+        assignment = np.empty(n, dtype=np.int64)
+        assignment[rng.permutation(n)] = np.arange(n) % folds
+        assignments.append(assignment)
+    scores = np.empty((max_k, folds * repeats))
     for k in range(1, max_k + 1):
         X = features[:, list(order[:k])]
-        residual = 0.0
-        total = 0.0
-        for f in range(folds):
-            train, test = assignment != f, assignment == f
-            mu, sd = X[train].mean(0), X[train].std(0)
-            sd = np.where(sd > 0, sd, 1.0)
-            design = np.column_stack([np.ones(int(train.sum())), (X[train] - mu) / sd])
-            coef, *_ = np.linalg.lstsq(design, y[train], rcond=None)
-            prediction = np.column_stack([np.ones(int(test.sum())), (X[test] - mu) / sd]) @ coef
-            residual += float(np.sum((y[test] - prediction) ** 2))
-            total += float(np.sum((y[test] - y[train].mean()) ** 2))
-        curve[k - 1] = 1.0 - residual / total if total > 0 else 0.0
-    return curve
+        column = 0
+        for assignment in assignments:
+            for f in range(folds):
+                train, test = assignment != f, assignment == f
+                mu, sd = X[train].mean(0), X[train].std(0)
+                sd = np.where(sd > 0, sd, 1.0)
+                design = np.column_stack([np.ones(int(train.sum())), (X[train] - mu) / sd])
+                coef, *_ = np.linalg.lstsq(design, y[train], rcond=None)
+                prediction = np.column_stack([np.ones(int(test.sum())), (X[test] - mu) / sd]) @ coef
+                total = float(np.sum((y[test] - y[train].mean()) ** 2))
+                residual = float(np.sum((y[test] - prediction) ** 2))
+                scores[k - 1, column] = 1.0 - residual / total if total > 0 else 0.0
+                column += 1
+    return scores.mean(axis=1), scores.std(axis=1, ddof=1) / np.sqrt(scores.shape[1])
 
 
 def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule: str = "cv",
-             max_k: int | None = None, tolerance: float = 0.01, seed: int = 0) -> tuple[int, dict[str, object]]:
+             max_k: int | None = None, seed: int = 0) -> tuple[int, dict[str, object]]:
     """Automatic k and the evidence for it.
 
-    ``cv``: smallest k whose 5-fold CV R² (features added in rank order) is within ``tolerance`` of the best
-    over k = 1..max_k. ``elbow``: k before the largest drop of log10 F between consecutive ranks.
-    ``max_k`` defaults to min(10, valid candidates, n_traj // 5 (at least 1)).
+    ``cv`` (one-standard-error rule): with features added in rank order, the smallest k whose repeated
+    5-fold CV R² of H is within one standard error of the best k in 1..max_k. ``elbow``: the k before
+    the largest drop of log10 F between consecutive ranks. ``max_k`` defaults to
+    min(10, valid candidates, n_traj // 10 (at least 1)) so the regression has >= 10 trajectories per feature.
     """
     if rule not in K_RULES:
         raise RankingError(f"k rule '{rule}' unknown: use one of {', '.join(K_RULES)} or give k")
     valid = len(ranking.order)
     if valid == 0:
         raise RankingError("every candidate has zero variance across trajectories: nothing to select")
-    limit = min(10, valid, max(1, features.shape[0] // 5)) if max_k is None else min(int(max_k), valid)
+    limit = min(10, valid, max(1, features.shape[0] // 10)) if max_k is None else min(int(max_k), valid)
     if limit < 1:
         raise RankingError(f"max_k must be >= 1, got {max_k}")
     if rule == "elbow":
@@ -124,10 +133,10 @@ def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule
         drops = logs[:-1] - logs[1:]
         k = int(np.argmax(drops[:limit])) + 1
         return k, {"rule": "elbow", "max_k": limit, "log10_drops": [float(v) for v in drops]}
-    curve = cv_r2_curve(features, labels, ranking.order, limit, seed=seed)
-    best = float(curve.max())
-    k = int(np.flatnonzero(curve >= best - tolerance)[0]) + 1
-    return k, {"rule": "cv", "max_k": limit, "tolerance": tolerance, "cv_r2": [float(v) for v in curve]}
+    mean, se = cv_r2_curve(features, labels, ranking.order, limit, seed=seed)
+    best = int(np.argmax(mean))
+    k = int(np.flatnonzero(mean >= mean[best] - se[best])[0]) + 1
+    return k, {"rule": "cv", "max_k": limit, "cv_r2": [float(v) for v in mean], "cv_r2_se": [float(v) for v in se]}
 
 
 def check_k(k: int, ranking: Ranking, n_candidates: int) -> int:

@@ -27,8 +27,8 @@ DENSITY_SPACES = ("states", "candidates")
 # Defaults chosen on CartPole-v1 expert data (docs/selection.md): KDE on standardised states with
 # bandwidth 0.3, per-step means, raw (unnormalised) features as the IRL loop learned with.
 DEFAULT_BANDWIDTH = 0.3
-DEFAULT_N_REFERENCE = 2000
-DEFAULT_MAX_SCORED = 20000
+DEFAULT_N_REFERENCE = 4000
+DEFAULT_MAX_SCORED = 10000
 
 
 class SelectionError(ValueError):

@@ -1,0 +1,234 @@
+"""Automated feature selection: Proposition 1, planted features, lengths, determinism, bad input."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+from scipy.stats import spearmanr
+from sklearn.feature_selection import f_regression
+
+from feature4irl_ros.core.bases import PolynomialBasis
+from feature4irl_ros.core.demos import DemonstrationError, Demonstrations
+from feature4irl_ros.core.density import (
+    DensityError,
+    resolve_bandwidth,
+    scored_positions,
+    trajectory_labels,
+)
+from feature4irl_ros.core.ranking import RankingError, choose_k, f_statistics
+from feature4irl_ros.core.selection import SelectionError, rank_candidates, select_features
+
+PLANTED = {"s0^2", "s1^2"}
+
+
+def planted_demos(n: int = 60, lengths: tuple[int, int] = (100, 100), seed: int = 0) -> Demonstrations:
+    """Trajectory i spreads s0, s1 with its own amplitude a_i (s2, s3: the same noise for every trajectory).
+
+    Wide trajectories visit low-density states, so log P(τ_i) falls with a_i² = E[s0²] = E[s1²] of τ_i:
+    exactly s0², s1² carry the trajectory likelihood.
+    """
+    rng = np.random.default_rng(seed)
+    episodes = []
+    for _ in range(n):
+        a = rng.uniform(0.5, 2.0)
+        t = int(rng.integers(lengths[0], lengths[1] + 1))
+        episodes.append(rng.normal(size=(t, 4)) * np.array([a, a, 1.0, 1.0]))
+    return Demonstrations.from_arrays(episodes)
+
+
+def top(fs_names: tuple[str, ...], scores: tuple[float, ...], n: int) -> set[str]:
+    order = np.argsort(-np.nan_to_num(np.array(scores), nan=-np.inf), kind="stable")
+    return {fs_names[i] for i in order[:n]}
+
+
+# ------------------------------------------------------------------------------------------ Proposition 1
+
+
+def moments_from_feature_expectations(expectation: np.ndarray, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and covariance recovered from E[φ] of the degree-2 polynomial basis only."""
+    names = PolynomialBasis.full(d, 2).names()
+    mean = expectation[:d]
+    second = np.empty((d, d))
+    for i in range(d):
+        for j in range(i, d):
+            name = f"s{i}^2" if i == j else f"s{i}*s{j}"
+            second[i, j] = second[j, i] = expectation[names.index(name)]
+    return mean, second - np.outer(mean, mean)
+
+
+def test_proposition_1_equal_degree2_expectations_give_equal_mean_and_covariance() -> None:
+    rng = np.random.default_rng(1)
+    d = 3
+    basis = PolynomialBasis.full(d, 2)
+    a = rng.exponential(size=(4000, d)) @ np.array([[1.0, 0.3, 0.0], [0.0, 2.0, -0.5], [0.2, 0.0, 0.7]]) + 3.0
+    # A different distribution (uniform) moved onto a's sample mean and covariance exactly.
+    u = rng.uniform(-1, 1, size=(3000, d))
+    u = (u - u.mean(0)) @ np.linalg.inv(np.linalg.cholesky(np.cov(u.T, bias=True)).T)
+    b = u @ np.linalg.cholesky(np.cov(a.T, bias=True)).T + a.mean(0)
+    ea, eb = basis.evaluate(a).mean(0), basis.evaluate(b).mean(0)
+    np.testing.assert_allclose(ea, eb, rtol=1e-10, atol=1e-10)
+    mean_a, cov_a = moments_from_feature_expectations(ea, d)
+    mean_b, cov_b = moments_from_feature_expectations(eb, d)
+    np.testing.assert_allclose(mean_a, mean_b, atol=1e-10)
+    np.testing.assert_allclose(cov_a, cov_b, atol=1e-9)
+    np.testing.assert_allclose(cov_a, np.cov(a.T, bias=True), atol=1e-9)
+    assert not np.allclose(np.sort(a[:, 0])[:100], np.sort(b[:, 0])[:100])  # really different samples
+
+
+def test_proposition_1_counterexample_degree1_matching_alone() -> None:
+    rng = np.random.default_rng(2)
+    d = 2
+    a = rng.normal(size=(5000, d)) + np.array([1.0, -2.0])
+    c = (a - a.mean(0)) * 2.0 + a.mean(0)  # same mean, four times the covariance
+    linear = PolynomialBasis.full(d, 1)
+    quadratic = PolynomialBasis.full(d, 2)
+    np.testing.assert_allclose(linear.evaluate(a).mean(0), linear.evaluate(c).mean(0), atol=1e-12)
+    assert not np.allclose(quadratic.evaluate(a).mean(0), quadratic.evaluate(c).mean(0), atol=1e-3)
+    cov_a = moments_from_feature_expectations(quadratic.evaluate(a).mean(0), d)[1]
+    cov_c = moments_from_feature_expectations(quadratic.evaluate(c).mean(0), d)[1]
+    np.testing.assert_allclose(cov_c, 4.0 * cov_a, rtol=1e-9)
+
+
+# ------------------------------------------------------------------------------------------ ranking
+
+
+def test_f_statistics_match_sklearn_and_recover_planted_columns() -> None:
+    rng = np.random.default_rng(3)
+    X = rng.normal(size=(100, 10))
+    y = 3.0 * X[:, 2] - 2.0 * X[:, 7] + 0.1 * rng.normal(size=100)
+    ranking = f_statistics(X, y)
+    np.testing.assert_allclose(ranking.scores, f_regression(X, y)[0], rtol=1e-10)
+    assert set(ranking.order[:2]) == {2, 7} and ranking.order[0] == 2
+    assert choose_k(ranking, X, y, rule="cv")[0] == 2
+
+
+def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:
+    demos = planted_demos()
+    with caplog.at_level(logging.INFO, logger="feature4irl_ros.core.ranking"):
+        fs = select_features(demos, include_constant=True, k=2)
+    assert "excluding 1 from the ranking: zero variance" in caplog.text
+    assert np.isnan(fs.candidate_scores[fs.candidate_names.index("1")])
+    assert "1" not in fs.names and fs.metadata["excluded"] == {"1": "zero variance across trajectories (F undefined)"}
+    assert all(np.isfinite(s) for i, s in enumerate(fs.candidate_scores) if fs.candidate_names[i] != "1")
+
+
+# ------------------------------------------------------------------------------------------ selection
+
+
+def test_planted_features_come_out_on_top() -> None:
+    fs = select_features(planted_demos(), k=2)
+    assert set(fs.names) == PLANTED
+    auto = select_features(planted_demos())
+    assert set(auto.names[:2]) == PLANTED and auto.selection_rule == "cv"
+    assert 2 <= auto.k <= 3, auto.metadata["k_evidence"]  # log P is not exactly linear in a²
+
+
+def test_variable_lengths_need_per_step_means() -> None:
+    demos = planted_demos(n=80, lengths=(20, 400), seed=4)
+    by_mean = rank_candidates(demos, aggregate="mean")
+    by_sum = rank_candidates(demos, aggregate="sum")
+    names = by_mean.basis.names()
+    assert {names[i] for i in by_mean.ranking.order[:2]} == PLANTED
+    # Summed over time both sides scale with T: the ranking follows length, not the planted features.
+    assert {names[i] for i in by_sum.ranking.order[:2]} != PLANTED
+    lengths = demos.lengths.astype(float)
+    assert abs(np.corrcoef(by_sum.labels.labels, lengths)[0, 1]) > 0.9
+
+
+def test_selection_is_deterministic() -> None:
+    demos = planted_demos()
+    for kwargs in ({}, {"basis": "polynomial+rbf+fourier", "normalization": "zscore", "k": 3}):
+        first = select_features(demos, seed=5, n_reference=500, **kwargs)
+        second = select_features(demos, seed=5, n_reference=500, **kwargs)
+        assert first.to_json() == second.to_json() and first.id == second.id
+        assert select_features(demos, seed=6, n_reference=500, **kwargs).metadata["seed"] == 6
+
+
+def test_selected_feature_set_evaluates_the_ranked_candidates() -> None:
+    demos = planted_demos()
+    fs = select_features(demos, k=3, normalization="scale", degree=3)
+    states = demos.all_states()
+    np.testing.assert_array_equal(fs(states), fs.candidates(states)[:, list(fs.selected_indices)])
+    assert fs.num_trajectories == len(demos) and fs.selection_rule == "given:3"
+    assert len(fs.candidate_names) == 4 + 10 + 20
+
+
+def test_approximate_kde_keeps_the_exact_ranking() -> None:
+    demos = planted_demos(n=60, lengths=(80, 120), seed=7)
+    exact = rank_candidates(demos, n_reference=None, max_scored_states=None)
+    approx = rank_candidates(demos, n_reference=1500, max_scored_states=2000)
+    assert approx.labels.n_reference == 1500 and approx.labels.scored_rows.shape[0] <= 2000 + len(demos)
+    assert spearmanr(approx.labels.labels, exact.labels.labels)[0] >= 0.95
+    assert approx.ranking.order[:2] == exact.ranking.order[:2]
+
+
+def test_scored_positions_cover_every_episode() -> None:
+    lengths = np.array([3, 500, 40, 1])
+    rows = scored_positions(lengths, 60)
+    episode = np.repeat(np.arange(4), lengths)[rows]
+    assert set(episode.tolist()) == {0, 1, 2, 3} and len(rows) <= 60 + 4
+    assert rows[0] != 0 or lengths[0] == 1  # a short episode is not represented by its reset state only
+    np.testing.assert_array_equal(scored_positions(lengths, None), np.arange(lengths.sum()))
+
+
+def test_bandwidth_rules() -> None:
+    assert resolve_bandwidth("scott", 100000, 4) == pytest.approx(100000 ** (-1 / 8))
+    assert resolve_bandwidth("silverman", 100000, 4) == pytest.approx((100000 * 6 / 4) ** (-1 / 8))
+    assert resolve_bandwidth(0.3, 10, 2) == 0.3
+    for bad in (0.0, -1.0, float("nan"), "wide"):
+        with pytest.raises(DensityError, match="bandwidth"):
+            resolve_bandwidth(bad, 10, 2)
+
+
+# ------------------------------------------------------------------------------------------ bad input
+
+
+def test_bad_inputs_give_clear_errors() -> None:
+    demos = planted_demos(n=10, lengths=(30, 30))
+    with pytest.raises(SelectionError, match="larger than the 14 candidates"):
+        select_features(demos, k=15)
+    with pytest.raises(SelectionError, match="positive integer"):
+        select_features(demos, k=0)
+    with pytest.raises(SelectionError, match="only 14 of 15 candidates vary"):
+        select_features(demos, k=15, include_constant=True)
+    with pytest.raises(SelectionError, match="at least 3"):
+        select_features(Demonstrations(demos.episodes[:2]))
+    with pytest.raises(SelectionError, match="k rule"):
+        select_features(demos, k_rule="magic")
+    with pytest.raises(DensityError, match="aggregate"):
+        select_features(demos, aggregate="median")
+    with pytest.raises(SelectionError, match="density_space"):
+        select_features(demos, density_space="actions")
+    with pytest.raises(ValueError, match="basis spec"):
+        select_features(demos, basis="wavelet")
+    with pytest.raises(DensityError, match="bandwidth"):
+        select_features(demos, bandwidth=-1.0)
+
+
+def test_nan_states_are_refused_before_selection() -> None:
+    states = np.ones((20, 4))
+    states[3, 1] = np.nan
+    with pytest.raises(DemonstrationError, match="non-finite"):
+        Demonstrations.from_arrays([states, np.ones((20, 4)), np.ones((20, 4))])
+
+
+def test_identical_trajectories_have_no_ranking() -> None:
+    episode = np.random.default_rng(0).normal(size=(50, 4))
+    with pytest.raises(SelectionError, match="same density label"):
+        select_features(Demonstrations.from_arrays([episode] * 5))
+
+
+def test_too_few_trajectories_for_the_f_test() -> None:
+    with pytest.raises(RankingError, match="at least 3"):
+        f_statistics(np.ones((2, 3)), np.array([1.0, 2.0]))
+
+
+def test_labels_are_per_step_means_of_log_density() -> None:
+    demos = planted_demos(n=5, lengths=(10, 20))
+    labels = trajectory_labels(demos, n_reference=None, max_scored_states=None, bandwidth=0.5)
+    per_episode = np.split(labels.state_log_density, np.cumsum(demos.lengths)[:-1])
+    np.testing.assert_allclose(labels.labels, [p.mean() for p in per_episode], rtol=1e-12)
+    summed = trajectory_labels(demos, n_reference=None, max_scored_states=None, bandwidth=0.5, aggregate="sum")
+    np.testing.assert_allclose(summed.labels, [p.sum() for p in per_episode], rtol=1e-10)
