@@ -25,11 +25,12 @@ OnDamage = Literal["warn", "raise", "ignore"]
 
 
 @dataclass
-class _BagEpisodes:
+class BagEpisodes:
     episodes: list[Episode]
     env_id: str
     state_names: tuple[str, ...]
     dropped: list[str]  # why episodes were left out
+    state_topic: str = ""
 
 
 def _as_paths(paths: Path | str | Sequence[Path | str]) -> list[Path]:
@@ -156,7 +157,7 @@ def _state_names(bag: Bag, env_id: str, d: int) -> tuple[str, ...]:
     return tuple(f"s{i}" for i in range(d))
 
 
-def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> _BagEpisodes:
+def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> BagEpisodes:
     cols, times = _decode_env_states(bag, topic)
     order = np.argsort(times, kind="stable")
     if not np.all(order == np.arange(len(order))):
@@ -198,10 +199,10 @@ def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> _Bag
             terminated=terminated, truncated=truncated,
             metadata={"episode": index, "reset_seed": int(cols.reset_seed[a])},
         ))
-    return _BagEpisodes(episodes, env_id, _state_names(bag, env_id, cols.observation.shape[1]), dropped)
+    return BagEpisodes(episodes, env_id, _state_names(bag, env_id, cols.observation.shape[1]), dropped, topic)
 
 
-def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: float | None) -> _BagEpisodes:
+def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: float | None) -> BagEpisodes:
     times, states, names = foreign_states(bag, topic)
     n = len(times)
     segment = np.zeros(n, dtype=np.int64)
@@ -232,10 +233,10 @@ def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: fl
         for k, rows in enumerate(np.split(kept, cuts)):
             episodes.append(Episode(states=states[rows], metadata={
                 "episode": k, "start_ns": int(times[rows[0]]), "end_ns": int(times[rows[-1]])}))
-    return _BagEpisodes(episodes, "", names, dropped)
+    return BagEpisodes(episodes, "", names, dropped, topic)
 
 
-def _damage_report(bag: Bag, result: _BagEpisodes) -> dict[str, Any]:
+def _damage_report(bag: Bag, result: BagEpisodes) -> dict[str, Any]:
     unreadable = sum(c.unreadable_bytes for c in bag.files)
     messages = sum(len(c.channel_id) for c in bag.files)
     return {
@@ -256,19 +257,26 @@ def read_bag_episodes(
     state_topic: str | None = None,
     episode_topic: str | None = None,
     gap_s: float | None = None,
-) -> tuple[Bag, _BagEpisodes]:
+) -> tuple[Bag, BagEpisodes]:
     """One bag's episodes (possibly none), with the Bag they came from."""
     bag = open_bag(path)
+    return bag, bag_episodes(bag, state_topic=state_topic, episode_topic=episode_topic, gap_s=gap_s)
+
+
+def bag_episodes(
+    bag: Bag, *, state_topic: str | None = None, episode_topic: str | None = None, gap_s: float | None = None
+) -> BagEpisodes:
+    """Episodes of an opened bag (see :func:`read_demonstrations` for the rules)."""
     if not bag.files or all(len(c.channel_id) == 0 for c in bag.files):
         detail = f" ({'; '.join(bag.problems)})" if bag.problems else ""
         raise BagError(f"{bag.path} holds no readable message{detail}: the .mcap is empty or truncated before "
                        "its first complete chunk; nothing can be recovered, re-record it")
     topic = _pick_state_topic(bag, state_topic)
     if bag.topics()[topic].msgtype == ENV_STATE and gap_s is None:
-        return bag, _env_state_episodes(bag, topic, episode_topic)
+        return _env_state_episodes(bag, topic, episode_topic)
     if bag.topics()[topic].msgtype == ENV_STATE:
         raise BagError(f"{topic} is an EnvState topic: episodes come from its episode/step fields; drop gap_s")
-    return bag, _foreign_episodes(bag, topic, episode_topic, gap_s)
+    return _foreign_episodes(bag, topic, episode_topic, gap_s)
 
 
 def read_demonstrations(
