@@ -6,11 +6,12 @@ keep these names and semantics; extend freely.)
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -29,9 +30,15 @@ class ParamSpec:
     minimum: float | None = None
     maximum: float | None = None
     choices: Sequence[str] | None = None
+    # Extra rule: returns the reason a value is invalid (naming the fix), or None.
+    validator: Callable[[Any], str | None] | None = None
 
     def check(self, value: Any) -> str | None:
         """Reason the value is invalid, or None."""
+        if self.validator is not None:
+            problem = self.validator(value)
+            if problem:
+                return f"'{self.name}' {problem}"
         if self.choices is not None and value not in self.choices:
             return f"'{self.name}' must be one of {', '.join(self.choices)}, got '{value}'"
         if isinstance(value, (int, float)) and not isinstance(value, bool):
@@ -67,7 +74,13 @@ def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequ
     values: dict[str, Any] = {}
     by_name = {spec.name: spec for spec in specs}
     for spec in specs:
-        value = node.declare_parameter(spec.name, spec.default, spec.descriptor(spec.name in read_only)).value
+        try:
+            value = node.declare_parameter(spec.name, spec.default, spec.descriptor(spec.name in read_only)).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as error:
+            kind = type(spec.default).__name__
+            example = f"{spec.default!r}" if not isinstance(spec.default, str) else spec.default
+            raise ParameterError(f"invalid parameter '{spec.name}': {error}. It is a {kind} ({spec.description}); "
+                                 f"pass it like -p {spec.name}:={example}") from error
         problem = spec.check(value)
         if problem:
             raise ParameterError(f"invalid parameter {problem} ({spec.description})")

@@ -1,0 +1,296 @@
+"""Expert node: drives the simulator with an SB3 policy and records the demonstrations to a bag.
+
+For every new ``/sim/state`` it sends one ``/sim/action`` for that (episode, step); states it has
+already answered (the simulator's start-up re-sends) get the same action again and are not recorded
+twice; older ones are ignored. Episodes are recorded from their step-0 state on: ``/sim/state`` and
+``/demo/episode`` as the CDR bytes that arrived (``raw=True`` subscriptions, nothing re-encoded) and
+``/sim/action`` as the bytes this node published, in the layout of ``feature4irl_ros.bags``. After
+``n_episodes`` complete episodes (terminal state and EpisodeSummary) the bag is finalised and the node
+exits 0; Ctrl-C/SIGTERM finalise it too (the unfinished episode stays incomplete and readers skip it).
+
+The policy's spaces are checked against the first state (and the task's gymnasium spaces) before the
+bag is created: a mismatch exits non-zero and leaves no bag. SB3 ``.zip`` files contain pickles, so
+the policy is loaded only from the explicit ``policy`` path, after its ``policy_sha256`` (if given)
+matched.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import rclpy
+from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+
+from feature4irl_ros.bags.cdr import encode_action
+from feature4irl_ros.nodes.params import ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, STATE_QOS
+from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
+
+STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "/sim/state", "/sim/action", "/demo/episode"
+# How long to wait for the last episode's EpisodeSummary after its terminal state.
+SUMMARY_GRACE_S = 2.0
+
+
+class ExpertError(ValueError):
+    """The policy does not fit the simulated task, or a file is unusable; the message names the fix."""
+
+
+def _policy_file(value: Any) -> str | None:
+    if not str(value):
+        return "is required: pass the SB3 policy zip, e.g. -p policy:=bags/experts/CartPole-v1/policy.zip"
+    return None if Path(value).is_file() else f"names no file ({value}): pass the path of an SB3 .zip policy"
+
+
+def _new_bag(value: Any) -> str | None:
+    if not str(value):
+        return "is required: pass a new bag directory, e.g. -p bag_path:=bags/my_demos"
+    return (f"names an existing path ({value}): bags are never overwritten; choose a new directory"
+            if Path(value).exists() else None)
+
+
+def _optional_file(value: Any) -> str | None:
+    return None if not str(value) or Path(value).is_file() else f"names no file ({value})"
+
+
+PARAMS = (
+    ParamSpec("policy", "", "SB3 .zip policy to act with (required; contains pickles: load only files you trust)",
+              validator=_policy_file),
+    ParamSpec("algo", "auto", "algorithm of the policy file", choices=("auto", "ppo", "sac")),
+    ParamSpec("n_episodes", 10, "complete episodes to record before finalising the bag and exiting 0", minimum=1),
+    ParamSpec("bag_path", "", "bag directory to create (required; must not exist)", validator=_new_bag),
+    ParamSpec("deterministic", True, "act with the policy's mode (false: sample, seeded by 'seed')"),
+    ParamSpec("policy_sha256", "", "expected SHA-256 of the policy file, verified before loading ('' = no check)"),
+    ParamSpec("vecnormalize", "", "VecNormalize statistics (.pkl from VecNormalize.save, or an obs_rms.pkl) "
+              "applied to observations when acting ('' = obs_rms.pkl beside the policy, if any)",
+              validator=_optional_file),
+    ParamSpec("seed", 0, "seed of sampled actions", minimum=0),
+)
+
+
+def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
+    """``ExpertPolicy`` from explicit paths; ``vecnormalize`` overrides the statistics beside the zip."""
+    from feature4irl_ros.core.experts import ExpertPolicy, _RunningStats
+
+    policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
+    if vecnormalize:
+        with open(vecnormalize, "rb") as handle:
+            stats = pickle.load(handle)  # explicit path only, like the policy itself
+        rms = getattr(stats, "obs_rms", None)
+        if rms is not None and not isinstance(rms, dict):  # a pickled VecNormalize
+            policy.obs_rms, policy.clip_obs, policy.epsilon = rms, float(stats.clip_obs), float(stats.epsilon)
+        elif isinstance(stats, dict) and {"mean", "var"} <= set(stats):
+            policy.obs_rms = _RunningStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
+            policy.clip_obs = float(stats.get("clip_obs", policy.clip_obs))
+        else:
+            raise ExpertError(f"vecnormalize file '{vecnormalize}' holds neither a VecNormalize nor a "
+                              "{'mean', 'var'} dict: pass the file written by VecNormalize.save")
+    return policy
+
+
+def check_spaces(policy: Any, env_id: str, state_dim: int) -> None:
+    """Raises :class:`ExpertError` when the policy's observation/action spaces do not fit ``env_id``."""
+    from feature4irl_ros.core.tasks import make_env
+
+    obs_space, act_space = policy.observation_space, policy.action_space
+    fix = f"pass a policy trained on {env_id} (-p policy:=...)"
+    if not isinstance(obs_space, gym.spaces.Box) or int(np.prod(obs_space.shape)) != state_dim:
+        raise ExpertError(f"the policy expects observations {obs_space} but the simulator's {env_id} "
+                          f"publishes states of size {state_dim}: {fix}")
+    try:
+        env = make_env(env_id)
+    except ValueError:
+        return  # a task this process cannot build: the state size is all that can be checked
+    try:
+        env_act = env.action_space
+        if isinstance(env_act, gym.spaces.Discrete) and isinstance(act_space, gym.spaces.Discrete):
+            same = env_act.n == act_space.n and env_act.start == act_space.start
+        else:
+            same = type(env_act) is type(act_space) and env_act.shape == act_space.shape
+        if not same:
+            raise ExpertError(f"the policy's action space {act_space} does not fit {env_id}'s {env_act}: {fix}")
+    finally:
+        env.close()
+
+
+class ExpertNode(Node):
+    """Acts on ``/sim/state`` and records ``n_episodes`` episodes; see the module docstring."""
+
+    def __init__(self, stop: StopFlag | None = None) -> None:
+        super().__init__("expert")
+        import torch
+
+        torch.set_num_threads(1)
+        self.stop = stop or StopFlag()
+        self.params = declare_validated(
+            self, PARAMS, read_only=("policy", "algo", "bag_path", "deterministic", "policy_sha256", "vecnormalize",
+                                     "seed"))
+        p = self.params
+        self.get_logger().info(f"loading policy {p['policy']} (SB3 zips contain pickles: only files you trust)")
+        self.policy = load_policy(p["policy"], algo=p["algo"], sha256=p["policy_sha256"],
+                                  vecnormalize=p["vecnormalize"])
+        torch.manual_seed(int(p["seed"]))  # the fallback path samples with torch
+        from feature4irl_ros.nodes.fast_policy import compile_actor
+
+        self.actor = compile_actor(self.policy, deterministic=bool(p["deterministic"]), seed=int(p["seed"]))
+        self._discrete = isinstance(self.policy.action_space, gym.spaces.Discrete)
+        self.get_logger().info(f"acting with {'numpy ' + self.actor.kind if self.actor else 'SB3 predict'}, "
+                               f"deterministic={p['deterministic']}")
+
+        self.action_pub = self.create_publisher(Action, ACTION_TOPIC, ACTION_QOS)
+        self.state_sub = self.create_subscription(EnvState, STATE_TOPIC, self.on_state, STATE_QOS, raw=True)
+        self.episode_sub = self.create_subscription(EpisodeSummary, EPISODE_TOPIC, self.on_episode, EPISODE_QOS,
+                                                    raw=True)
+        self.create_timer(0.1, self._check_finished)
+
+        self.writer: Any = None
+        self.exit_code = 0
+        self._last_key: tuple[int, int] | None = None
+        self._last_action = b""
+        self._recording: int | None = None  # episode being recorded
+        self._recorded: set[int] = set()  # episodes whose step 0 was recorded
+        self._complete: list[int] = []  # recorded episodes that reached a terminal state
+        self._summaries: set[int] = set()
+        self._finishing_since: float | None = None
+        self.actions_sent = 0
+        self.states_recorded = 0
+        self.actions_recorded = 0
+        self.get_logger().info(f"waiting for {STATE_TOPIC}; recording {p['n_episodes']} episodes to {p['bag_path']}")
+
+    # ------------------------------------------------------------------ acting and recording
+    def on_state(self, raw: bytes) -> None:
+        msg = deserialize_message(raw, EnvState)
+        key = (msg.episode, msg.step)
+        last = self._last_key
+        if last is not None and key <= last:
+            if key == last and self._last_action:
+                self.action_pub.publish(self._last_action)  # re-sent state: our answer may have been missed
+            return
+        if last is None and not self._accept_task(msg):
+            return
+        self._last_key = key
+        if self._finishing_since is not None:
+            return
+        now = time.time_ns()
+        if msg.step == 0 and self._recording is None:
+            self._recording = msg.episode
+            self._recorded.add(msg.episode)
+        recording = self._recording == msg.episode
+        if recording:
+            self.writer.write_cdr(STATE_TOPIC, raw, now)
+            self.states_recorded += 1
+        elif msg.step > 0 and not self._recorded:
+            self.get_logger().info(f"joined episode {msg.episode} at step {msg.step}: recording starts with the "
+                                   "next episode", once=True)
+        if msg.terminated or msg.truncated:
+            if recording:
+                self._complete.append(msg.episode)
+                self._recording = None
+                self.get_logger().info(f"episode {msg.episode}: {msg.step} steps "
+                                       f"({len(self._complete)}/{self.params['n_episodes']})")
+                if len(self._complete) >= int(self.params["n_episodes"]):
+                    self._finishing_since = time.monotonic()
+                    self._check_finished()
+            return
+        observation = np.asarray(msg.observation, dtype=np.float64)[None, :]
+        action = self.actor.act(observation) if self.actor is not None else self.policy.act(
+            observation, deterministic=bool(self.params["deterministic"]))
+        data = [float(action[0])] if self._discrete else np.asarray(action[0], dtype=np.float64).ravel().tolist()
+        cdr = encode_action(stamp_ns=now, episode=msg.episode, step=msg.step, data=data)
+        self.action_pub.publish(cdr)
+        self._last_action = cdr
+        self.actions_sent += 1
+        if recording:
+            self.writer.write_cdr(ACTION_TOPIC, cdr, now)
+            self.actions_recorded += 1
+
+    def on_episode(self, raw: bytes) -> None:
+        msg = deserialize_message(raw, EpisodeSummary)
+        if msg.episode in self._recorded and msg.episode not in self._summaries and self.writer is not None:
+            self.writer.write_cdr(EPISODE_TOPIC, raw, time.time_ns())
+            self._summaries.add(msg.episode)
+            self._check_finished()
+
+    def _accept_task(self, msg: EnvState) -> bool:
+        """First state: check the policy against the task, then create the bag. False = stop (exit 2)."""
+        try:
+            check_spaces(self.policy, msg.env_id, len(msg.observation))
+        except ExpertError as error:
+            self.get_logger().fatal(f"{error}; no bag was written")
+            self.exit_code = 2
+            self.stop.set()
+            return False
+        self.writer = self._open_bag(msg.env_id)
+        return True
+
+    def _open_bag(self, env_id: str) -> Any:
+        from feature4irl_ros.bags.writer import BagWriter
+        from feature4irl_ros.core.experts import sha256_of
+        from feature4irl_ros.core.tasks import known_tasks, task_settings
+
+        names = task_settings(env_id).get("state_names", []) if env_id in known_tasks() else []
+        p = self.params
+        writer = BagWriter(p["bag_path"], custom_data={
+            "env_id": env_id, "state_names": json.dumps(names), "recorded_by": "feature4irl_ros expert node",
+            "policy": str(p["policy"]), "policy_sha256": sha256_of(Path(p["policy"])),
+            "deterministic": json.dumps(bool(p["deterministic"])), "seed": str(p["seed"]),
+        })
+        writer.add_topic(STATE_TOPIC, "EnvState")
+        writer.add_topic(ACTION_TOPIC, "Action")
+        writer.add_topic(EPISODE_TOPIC, "EpisodeSummary")
+        self.get_logger().info(f"recording {env_id} to {p['bag_path']}")
+        return writer
+
+    def _check_finished(self) -> None:
+        if self._finishing_since is None or self.stop.requested:
+            return
+        missing = [e for e in self._complete if e not in self._summaries]
+        if missing and time.monotonic() - self._finishing_since < SUMMARY_GRACE_S:
+            return
+        if missing:
+            self.get_logger().warning(f"no EpisodeSummary for episodes {missing} within {SUMMARY_GRACE_S} s; "
+                                      "finalising the bag without them")
+        self.stop.set()
+
+    def close(self) -> None:
+        """Finalises the bag (idempotent) and logs the totals."""
+        if self.writer is not None:
+            self.writer.close()
+        self.get_logger().info(
+            f"sent {self.actions_sent} actions; recorded {self.states_recorded} states, {self.actions_recorded} "
+            f"actions, {len(self._summaries)} episode summaries, {len(self._complete)} complete episodes"
+            + (f" to {self.params['bag_path']}" if self.writer is not None else " (no bag)"))
+
+
+def main(args: list[str] | None = None) -> None:
+    """``expert --ros-args -p policy:=policy.zip -p bag_path:=bags/new -p n_episodes:=10``."""
+    rclpy.init(args=args)
+    stop = StopFlag()
+    stop.install()
+    node: ExpertNode | None = None
+    exit_code = 0
+    try:
+        node = ExpertNode(stop)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        spin_lockstep(node, executor, [(node.state_sub, node.on_state), (node.episode_sub, node.on_episode)], stop)
+        exit_code = node.exit_code
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, FileNotFoundError) as error:
+        (node.get_logger() if node else rclpy.logging.get_logger("expert")).fatal(str(error))
+        exit_code = 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(exit_code)

@@ -1,0 +1,306 @@
+"""Simulator node: one gymnasium environment stepped in lockstep with ``/sim/action``.
+
+Publishes ``/sim/state`` (EnvState) after every reset and every step; each Action whose
+(episode, step) names the current state advances the environment by exactly one step; a repeated
+answer to an already applied state is ignored, any other Action is rejected with a warning (stale),
+so no step is dropped or repeated. Episode
+``i`` is reset with seed ``seed + i``, the convention of ``core.experts.rollout_demonstrations``, so a
+deterministic policy driven over DDS reproduces the in-process rollout exactly. At each episode end
+an EpisodeSummary goes to ``/demo/episode``.
+
+Start-up handshake: a VOLATILE state published before a subscriber has matched is lost, so while no
+Action has answered the current state for ``republish_period_s`` the simulator publishes it again
+(subscribers dedupe by (episode, step)). The same rule recovers from a driver that restarts.
+
+Learned reward: the latest ``/irl/feature_set`` and ``/irl/reward_weights`` (both latched) give
+``learned_reward = theta . phi(s)`` in every EnvState (NaN until both are known and agree).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import rclpy
+from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary, RewardWeights
+from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
+from numpy.typing import NDArray
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from feature4irl_ros.bags.cdr import encode_env_state
+from feature4irl_ros.core.tasks import make_env
+from feature4irl_ros.nodes.params import ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, LATCHED_QOS, STATE_QOS
+from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
+
+
+class SimulatorError(ValueError):
+    """The simulator cannot run this task (unknown id, unsupported spaces); the message names the fix."""
+
+
+def _nonempty(value: Any) -> str | None:
+    return "must not be empty: name a gymnasium id, e.g. -p env_id:=CartPole-v1" if not str(value).strip() else None
+
+
+PARAMS = (
+    ParamSpec("env_id", "CartPole-v1", "gymnasium id of the task (its observation space must be a Box)",
+              validator=_nonempty),
+    ParamSpec("seed", 0, "episode i is reset with seed + i", minimum=0),
+    ParamSpec("max_episodes", 0, "exit 0 after this many finished episodes (0 = unlimited)", minimum=0),
+    ParamSpec("real_time_rate", 0.0, "at most this many steps per second, for watching (0 = as fast as the "
+              "lockstep allows)", minimum=0.0),
+    ParamSpec("republish_period_s", 0.25, "re-send the current state when no action answered it for this long "
+              "(start-up handshake)", minimum=0.01, maximum=60.0),
+)
+
+
+class SimulatorNode(Node):
+    """Steps ``env_id`` once per matching Action; see the module docstring for the protocol."""
+
+    def __init__(self, stop: StopFlag | None = None) -> None:
+        super().__init__("simulator")
+        self.stop = stop or StopFlag()
+        self.params = declare_validated(self, PARAMS, read_only=("env_id", "seed"))
+        self.env_id: str = self.params["env_id"]
+        self.env = _make_env(self.env_id)
+        space = self.env.observation_space
+        self.state_dim = int(np.prod(space.shape))  # type: ignore[arg-type]
+        self._env_bytes = self.env_id.encode()
+        self.state_pub = self.create_publisher(EnvState, "/sim/state", STATE_QOS)
+        self.episode_pub = self.create_publisher(EpisodeSummary, "/demo/episode", EPISODE_QOS)
+        self.action_sub = self.create_subscription(Action, "/sim/action", self.on_action, ACTION_QOS)
+        self.create_subscription(FeatureSetMsg, "/irl/feature_set", self.on_feature_set, LATCHED_QOS)
+        self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_reward_weights, LATCHED_QOS)
+        self.create_timer(0.05, self._on_timer)
+
+        self.feature_set: Any = None
+        self._feature_set_id = b""
+        self._theta: NDArray[np.float64] | None = None
+        self._pending_weights: RewardWeights | None = None
+
+        self.episode = 0
+        self.step = 0
+        self.total_steps = 0
+        self.finished_episodes = 0
+        self.rejected_actions = 0
+        self.duplicate_actions = 0
+        self._last_applied: tuple[int, int] | None = None
+        self.done = False
+        self._next_step_at = 0.0
+        self._reset()
+        self.get_logger().info(
+            f"simulating {self.env_id} (state size {self.state_dim}, actions {self.env.action_space}); "
+            f"seed {self.params['seed']}, max_episodes {self.params['max_episodes'] or 'unlimited'}")
+
+    # ------------------------------------------------------------------ lockstep
+    def _reset(self) -> None:
+        self.reset_seed = int(self.params["seed"]) + self.episode
+        obs, _ = self.env.reset(seed=self.reset_seed)
+        self.env.action_space.seed(self.reset_seed)
+        self.step = 0
+        self.true_return = 0.0
+        self.learned_return = 0.0
+        self._publish(obs, (), 0.0, False, False)
+
+    def _publish(self, obs: Any, action: Any, reward: float, terminated: bool, truncated: bool) -> None:
+        observation = np.asarray(obs, dtype=np.float64).ravel()
+        learned = self._learned_reward(observation)
+        if self.step > 0:
+            self.learned_return += learned
+        self._last_state = encode_env_state(
+            stamp_ns=self.get_clock().now().nanoseconds, env_id=self._env_bytes, episode=self.episode,
+            step=self.step, observation=observation.tolist(), action=action, reward=float(reward),
+            reset_seed=self.reset_seed, terminated=terminated, truncated=truncated, learned_reward=learned,
+            feature_set_id=self._feature_set_id if self._theta is not None else b"",
+        )
+        self.state_pub.publish(self._last_state)
+        self._published_at = time.monotonic()
+
+    def on_action(self, msg: Action) -> None:
+        """Applies ``msg`` if it answers the current state; one action, one step."""
+        if self.done:
+            self._reject(msg, "max_episodes reached; the simulator is shutting down")
+            return
+        if (msg.episode, msg.step) == self._last_applied:
+            # The answer to a re-sent state (start-up handshake): already applied, nothing to do.
+            self.duplicate_actions += 1
+            return
+        if msg.episode != self.episode or msg.step != self.step:
+            self._reject(msg, f"the current state is episode {self.episode} step {self.step}: an Action must "
+                         "answer the latest /sim/state")
+            return
+        try:
+            action, recorded = self._to_env_action(msg.data)
+        except ValueError as error:
+            self._reject(msg, str(error))
+            return
+        self._throttle()
+        self._last_applied = (self.episode, self.step)
+        obs, reward, terminated, truncated, _ = self.env.step(action)
+        self.step += 1
+        self.total_steps += 1
+        self.true_return += float(reward)
+        self._publish(obs, recorded, float(reward), bool(terminated), bool(truncated))
+        if terminated or truncated:
+            self._end_episode(bool(terminated), bool(truncated))
+
+    def _reject(self, msg: Action, why: str) -> None:
+        self.rejected_actions += 1
+        self.get_logger().warning(f"rejected action for episode {msg.episode} step {msg.step}: {why}",
+                                  throttle_duration_sec=1.0)
+
+    def _to_env_action(self, data: Any) -> tuple[Any, list[float]]:
+        """Action message data -> (value for env.step, floats recorded in EnvState.action)."""
+        space = self.env.action_space
+        values = np.asarray(data, dtype=np.float64)
+        if isinstance(space, gym.spaces.Discrete):
+            if values.shape != (1,) or not float(values[0]).is_integer():
+                raise ValueError(f"{self.env_id} has a Discrete action space: send one integer-valued float, "
+                                 f"got {values.tolist()}")
+            index = int(values[0])
+            if not space.contains(np.int64(index)):
+                raise ValueError(f"action {index} is outside {space}")
+            return index, [float(index)]
+        assert isinstance(space, gym.spaces.Box)
+        if values.size != int(np.prod(space.shape)) or not np.all(np.isfinite(values)):
+            raise ValueError(f"{self.env_id} expects {int(np.prod(space.shape))} finite action values, "
+                             f"got {values.tolist()}")
+        return values.reshape(space.shape).astype(space.dtype), values.tolist()
+
+    def _throttle(self) -> None:
+        rate = float(self.params["real_time_rate"])
+        if rate <= 0:
+            return
+        now = time.monotonic()
+        if now < self._next_step_at:
+            time.sleep(self._next_step_at - now)
+        self._next_step_at = max(now, self._next_step_at) + 1.0 / rate
+
+    def _end_episode(self, terminated: bool, truncated: bool) -> None:
+        summary = EpisodeSummary()
+        summary.header.stamp = self.get_clock().now().to_msg()
+        summary.env_id = self.env_id
+        summary.episode = self.episode
+        summary.length = self.step
+        summary.true_return = self.true_return
+        summary.learned_return = self.learned_return
+        summary.reset_seed = self.reset_seed
+        summary.terminated = terminated
+        summary.truncated = truncated
+        self.episode_pub.publish(summary)
+        self.finished_episodes += 1
+        limit = int(self.params["max_episodes"])
+        if limit and self.finished_episodes >= limit:
+            self.done = True
+            self.get_logger().info(f"max_episodes={limit} reached")
+            self.stop.set()
+            return
+        self.episode += 1
+        self._reset()
+
+    def _on_timer(self) -> None:
+        # Handshake: the current state waited republish_period_s without an answer -> send it again.
+        if self.done or self.state_pub.get_subscription_count() == 0:
+            return
+        if time.monotonic() - self._published_at >= float(self.params["republish_period_s"]):
+            self.state_pub.publish(self._last_state)
+            self._published_at = time.monotonic()
+
+    # ------------------------------------------------------------------ learned reward
+    def _learned_reward(self, observation: NDArray[np.float64]) -> float:
+        if self._theta is None:
+            return math.nan
+        return float(self.feature_set(observation[None, :])[0] @ self._theta)
+
+    def on_feature_set(self, msg: FeatureSetMsg) -> None:
+        from feature4irl_ros.conversions import feature_set_from_msg
+        from feature4irl_ros.core.feature_set import FeatureSetError
+
+        try:
+            feature_set = feature_set_from_msg(msg)
+        except FeatureSetError as error:
+            self.get_logger().error(f"ignored FeatureSet {msg.id}: {error}")
+            return
+        if feature_set.state_dim != self.state_dim:
+            self.get_logger().error(
+                f"ignored FeatureSet {feature_set.id}: it is for state size {feature_set.state_dim} "
+                f"({feature_set.env_id or 'unknown task'}) but {self.env_id} has state size {self.state_dim}; "
+                "run the selector on demonstrations of this task")
+            return
+        self.feature_set = feature_set
+        self._feature_set_id = feature_set.id.encode()
+        self._theta = None
+        self.get_logger().info(f"FeatureSet {feature_set.id}: {', '.join(feature_set.names)}")
+        if self._pending_weights is not None:
+            self.on_reward_weights(self._pending_weights)
+
+    def on_reward_weights(self, msg: RewardWeights) -> None:
+        if self.feature_set is None or msg.feature_set_id != self._feature_set_id.decode():
+            self._pending_weights = msg  # applied when its FeatureSet arrives
+            self.get_logger().info(f"RewardWeights of epoch {msg.epoch} wait for FeatureSet {msg.feature_set_id}")
+            return
+        names = tuple(msg.feature_names)
+        if names != tuple(self.feature_set.names) or len(msg.weights) != len(names):
+            self.get_logger().error(
+                f"ignored RewardWeights of epoch {msg.epoch}: features {list(names)} with {len(msg.weights)} "
+                f"weights do not match FeatureSet {msg.feature_set_id} ({', '.join(self.feature_set.names)})")
+            return
+        self._pending_weights = None
+        self._theta = np.asarray(msg.weights, dtype=np.float64)
+        self.get_logger().info(f"learned reward from epoch {msg.epoch}: "
+                               + ", ".join(f"{n}={w:+.4g}" for n, w in zip(names, self._theta, strict=True)))
+
+    def finish(self, timeout_s: float = 5.0) -> None:
+        """Waits until subscribers acknowledged everything published (RELIABLE), then logs the totals."""
+        from rclpy.duration import Duration
+
+        for publisher in (self.state_pub, self.episode_pub):
+            publisher.wait_for_all_acked(Duration(seconds=timeout_s))
+        self.get_logger().info(f"simulated {self.total_steps} steps, {self.finished_episodes} finished episodes, "
+                               f"{self.rejected_actions} rejected actions, {self.duplicate_actions} repeated "
+                               "answers ignored")
+
+
+def _make_env(env_id: str) -> gym.Env:
+    try:
+        env = make_env(env_id)
+    except ValueError as error:
+        raise SimulatorError(f"{error}. Fix: -p env_id:=<a registered gymnasium id>, e.g. CartPole-v1") from error
+    if not isinstance(env.observation_space, gym.spaces.Box):
+        env.close()
+        raise SimulatorError(f"{env_id} has observation space {env.observation_space}; the simulator needs a Box "
+                             "(a real-valued state vector): wrap the env, e.g. with FlattenObservation")
+    if not isinstance(env.action_space, (gym.spaces.Discrete, gym.spaces.Box)):
+        env.close()
+        raise SimulatorError(f"{env_id} has action space {env.action_space}; supported are Discrete and Box")
+    return env
+
+
+def main(args: list[str] | None = None) -> None:
+    """``simulator --ros-args -p env_id:=CartPole-v1 -p seed:=0``; Ctrl-C/SIGTERM -> exit 0."""
+    rclpy.init(args=args)
+    stop = StopFlag()
+    stop.install()
+    node: SimulatorNode | None = None
+    exit_code = 0
+    try:
+        node = SimulatorNode(stop)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        spin_lockstep(node, executor, [(node.action_sub, node.on_action)], stop)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as error:
+        (node.get_logger() if node else rclpy.logging.get_logger("simulator")).fatal(str(error))
+        exit_code = 2
+    finally:
+        if node is not None:
+            if rclpy.ok():
+                node.finish()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(exit_code)
