@@ -67,6 +67,15 @@ def test_two_epoch_ppo_loop_writes_checkpoints_and_reports(tmp_path: Path) -> No
     assert ckpt.policy_path.is_file() and {"python", "numpy", "torch"} <= set(ckpt.rng)
     assert len(ckpt.state["history"]) == 2 and ckpt.state["mu_learner"]
     assert not list((tmp_path / "run").glob(".tmp-*"))
+    # the returned policy is the one whose rollouts matched the expert best (smallest gap)
+    best = min(result.history, key=lambda h: h.gap_norm).epoch
+    assert result.best_epoch == best
+    import torch
+    from stable_baselines3 import PPO
+
+    saved = PPO.load(run.load(best).policy_path, device="cpu").policy.state_dict()
+    for name, value in result.model.policy.state_dict().items():
+        assert torch.equal(value, saved[name]), name
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ Each epoch: train the policy on the current reward (PPO/SAC, in memory), collect
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import threading
 import time
@@ -56,6 +57,11 @@ class IrlConfig:
     feature expectations (None = plain sums, as in the paper). ``eval_episodes``: test episodes with
     the true reward after every epoch (0 = none). ``add_constant``: append the constant feature "1"
     (see :class:`~feature4irl_ros.core.reward_wrapper.WithConstant`) unless the set already has it.
+    ``stop_rel_gap``: stop once ‖μ_e − μ_a‖ / ‖μ_e‖ stayed below it for ``stop_patience`` epochs in a
+    row (feature matching reached; uses no true reward). ``max_wall_s``: no new epoch after this long.
+    ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained on) of the epoch whose
+    rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can drift away from a matched
+    policy in later epochs (measured on CartPole); ``"last"`` returns the last epoch's.
     """
 
     epochs: int = 100
@@ -69,12 +75,18 @@ class IrlConfig:
     eval_episodes: int = 10
     wasserstein_points: int = 1000
     add_constant: bool = True
+    stop_rel_gap: float | None = None
+    stop_patience: int = 3
+    max_wall_s: float | None = None
+    final_policy: str = "best_gap"
 
     def __post_init__(self) -> None:
         if self.step_rule not in STEP_RULES:
             raise ValueError(f"unknown step_rule '{self.step_rule}': choose one of {', '.join(STEP_RULES)}")
         if self.epochs < 1 or self.num_rollouts < 1:
             raise ValueError(f"epochs ({self.epochs}) and num_rollouts ({self.num_rollouts}) must be >= 1")
+        if self.final_policy not in ("best_gap", "last"):
+            raise ValueError(f"unknown final_policy '{self.final_policy}': choose best_gap or last")
         if not (self.learning_rate > 0 and 0 < self.learning_decay <= 1):
             raise ValueError(f"need learning_rate > 0 and 0 < learning_decay <= 1, got {self.learning_rate}, "
                              f"{self.learning_decay}")
@@ -122,13 +134,17 @@ class EpochStats:
 
 @dataclass
 class IrlResult:
-    """Final θ, the policy, per-epoch history; ``stopped`` when the stop flag ended the run early."""
+    """Final θ (after the last update), the policy (of ``best_epoch``, see ``IrlConfig.final_policy``),
+    per-epoch history; ``stopped`` when the stop flag ended the run early, ``converged`` by ``stop_rel_gap``.
+    """
 
     theta: FloatArray
     model: BaseAlgorithm
     history: list[EpochStats]
     expert_feature_expectations: FloatArray
     stopped: bool = False
+    converged: bool = False
+    best_epoch: int = 0
     wall_s: float = 0.0
     final_eval: EvalResult | None = None
     extra: dict[str, Any] = field(default_factory=dict)
@@ -250,10 +266,16 @@ class MaxEntIRL:
                 if ckpt.replay_buffer_path is not None and isinstance(model, OffPolicyAlgorithm):
                     model.load_replay_buffer(ckpt.replay_buffer_path)
                 restore_rng_state(ckpt.rng, model)
-        stopped = False
+        stopped = converged = False
+        best: tuple[float, int, dict[str, Any]] | None = None
         for epoch in range(first_epoch, cfg.epochs + 1):
             if self.stop.is_set():
                 stopped = True
+                break
+            if cfg.max_wall_s is not None and history and history[-1].wall_s >= cfg.max_wall_s:
+                break
+            if cfg.stop_rel_gap is not None and _converged(history, cfg, float(np.linalg.norm(mu_e))):
+                converged = True
                 break
             alpha = cfg.learning_rate * cfg.learning_decay ** (epoch - 1)
             theta_before = theta.copy()
@@ -306,6 +328,8 @@ class MaxEntIRL:
                 wasserstein=distance, env_steps=env_steps, train_s=train_s,
                 wall_s=wall_offset + time.perf_counter() - start)
             history.append(stats)
+            if cfg.final_policy == "best_gap" and (best is None or stats.gap_norm < best[0]):
+                best = (stats.gap_norm, epoch, copy.deepcopy(model.policy.state_dict()))
             if self.run_dir is not None:
                 state = {"epoch": epoch, "theta": theta.tolist(), "env_steps": env_steps, "wall_s": stats.wall_s,
                          "mu_expert": mu_e.tolist(), "mu_learner": mu_a.tolist(),
@@ -315,8 +339,23 @@ class MaxEntIRL:
                 self.on_epoch(stats)
         if model is None:
             raise ValueError("the run stopped before its first epoch finished: nothing was trained")
-        return IrlResult(theta=theta, model=model, history=history, expert_feature_expectations=mu_e,
-                         stopped=stopped, wall_s=wall_offset + time.perf_counter() - start)
+        best_epoch = len(history) and history[-1].epoch
+        if cfg.final_policy == "best_gap" and history:
+            # after a resume the earlier epochs' policies are on disk, not in memory
+            best_epoch = min(history, key=lambda h: h.gap_norm).epoch
+            if best is not None and best[1] == best_epoch:
+                model.policy.load_state_dict(best[2])
+            elif self.run_dir is not None and best_epoch != history[-1].epoch:
+                model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), venv)
+        return IrlResult(theta=theta, best_epoch=best_epoch, model=model, history=history,
+                         expert_feature_expectations=mu_e,
+                         stopped=stopped, converged=converged, wall_s=wall_offset + time.perf_counter() - start)
+
+
+def _converged(history: list[EpochStats], cfg: IrlConfig, mu_norm: float) -> bool:
+    recent = history[-cfg.stop_patience:]
+    limit = float(cfg.stop_rel_gap or 0.0) * max(mu_norm, 1e-12)
+    return len(recent) == cfg.stop_patience and all(h.gap_norm < limit for h in recent)
 
 
 def _learned(features: FeatureFunction, theta: FloatArray, states: FloatArray, normalize: bool) -> FloatArray:
