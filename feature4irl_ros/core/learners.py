@@ -131,7 +131,3 @@ def load_learner(config: LearnerConfig, path: str, venv: VecEnv) -> BaseAlgorith
     """Reload a policy zip written by ``model.save`` (a pickle inside: only checkpoints this run wrote)."""
     return ALGORITHMS[config.algo].load(path, env=venv, device="cpu")
 
-
-def make_env_for_check(env_id: str) -> gym.Env:
-    """One env, for checking spaces before building anything."""
-    return make_env(env_id)

@@ -34,7 +34,13 @@ from feature4irl_ros.core.evaluation import (
     train_seeds,
     wasserstein_2d,
 )
-from feature4irl_ros.core.learners import LearnerConfig, build_learner, load_learner, make_reward_venv
+from feature4irl_ros.core.learners import (
+    LearnerConfig,
+    build_learner,
+    check_algo_fits,
+    load_learner,
+    make_reward_venv,
+)
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, check_features_fit, reward_scale, with_constant
 from feature4irl_ros.core.tasks import make_env, task_settings
 
@@ -208,8 +214,6 @@ class MaxEntIRL:
         env = make_env(env_id)
         try:
             obs_shape = env.observation_space.shape
-            from feature4irl_ros.core.learners import check_algo_fits
-
             check_algo_fits(self.learner, env.action_space)
         finally:
             env.close()
