@@ -12,7 +12,13 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-COMMAND_MODULES: tuple[str, ...] = ("feature4irl_ros.cli_bag",)
+COMMAND_MODULES: tuple[str, ...] = (
+    "feature4irl_ros.cli_bag",
+    "feature4irl_ros.pipeline",
+    "feature4irl_ros.recording",
+    "feature4irl_ros.train_expert",
+    "feature4irl_ros.experiments",
+)
 
 
 def build_parser() -> argparse.ArgumentParser:
