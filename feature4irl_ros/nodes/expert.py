@@ -34,6 +34,7 @@ from feature4irl_ros.bags.cdr import encode_action
 from feature4irl_ros.nodes.params import ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, STATE_QOS
 from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
+from feature4irl_ros.nodes.wire import StateHead, WireError, decode_state_head
 
 STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "/sim/state", "/sim/action", "/demo/episode"
 # How long to wait for the last episode's EpisodeSummary after its terminal state.
@@ -167,7 +168,11 @@ class ExpertNode(Node):
 
     # ------------------------------------------------------------------ acting and recording
     def on_state(self, raw: bytes) -> None:
-        msg = deserialize_message(raw, EnvState)
+        try:
+            msg = decode_state_head(raw)
+        except WireError as error:
+            self.get_logger().warning(f"ignored malformed /sim/state message: {error}", throttle_duration_sec=1.0)
+            return
         key = (msg.episode, msg.step)
         last = self._last_key
         if last is not None and key <= last:
@@ -219,7 +224,7 @@ class ExpertNode(Node):
             self._summaries.add(msg.episode)
             self._check_finished()
 
-    def _accept_task(self, msg: EnvState) -> bool:
+    def _accept_task(self, msg: StateHead) -> bool:
         """First state: check the policy against the task, then create the bag. False = stop (exit 2)."""
         try:
             check_spaces(self.policy, msg.env_id, len(msg.observation))

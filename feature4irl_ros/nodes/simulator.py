@@ -36,6 +36,7 @@ from feature4irl_ros.core.tasks import make_env
 from feature4irl_ros.nodes.params import ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, LATCHED_QOS, STATE_QOS
 from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
+from feature4irl_ros.nodes.wire import ActionHead, WireError, decode_action_head
 
 
 class SimulatorError(ValueError):
@@ -72,12 +73,14 @@ class SimulatorNode(Node):
         self._env_bytes = self.env_id.encode()
         self.state_pub = self.create_publisher(EnvState, "/sim/state", STATE_QOS)
         self.episode_pub = self.create_publisher(EpisodeSummary, "/demo/episode", EPISODE_QOS)
-        self.action_sub = self.create_subscription(Action, "/sim/action", self.on_action, ACTION_QOS)
+        # raw: the loop reads episode/step/data from the bytes (nodes.wire), no message object per step
+        self.action_sub = self.create_subscription(Action, "/sim/action", self.on_action, ACTION_QOS, raw=True)
         self.create_subscription(FeatureSetMsg, "/irl/feature_set", self.on_feature_set, LATCHED_QOS)
         self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_reward_weights, LATCHED_QOS)
         self.create_timer(0.05, self._on_timer)
 
         self.feature_set: Any = None
+        self._reward_features: Any = None  # the FeatureSet, or it plus the constant "1"
         self._feature_set_id = b""
         self._theta: NDArray[np.float64] | None = None
         self._pending_weights: RewardWeights | None = None
@@ -120,8 +123,13 @@ class SimulatorNode(Node):
         self.state_pub.publish(self._last_state)
         self._published_at = time.monotonic()
 
-    def on_action(self, msg: Action) -> None:
-        """Applies ``msg`` if it answers the current state; one action, one step."""
+    def on_action(self, raw: bytes) -> None:
+        """Applies the Action (CDR bytes) if it answers the current state; one action, one step."""
+        try:
+            msg = decode_action_head(raw)
+        except WireError as error:
+            self.get_logger().warning(f"ignored malformed /sim/action message: {error}", throttle_duration_sec=1.0)
+            return
         if self.done:
             self._reject(msg, "max_episodes reached; the simulator is shutting down")
             return
@@ -148,7 +156,7 @@ class SimulatorNode(Node):
         if terminated or truncated:
             self._end_episode(bool(terminated), bool(truncated))
 
-    def _reject(self, msg: Action, why: str) -> None:
+    def _reject(self, msg: ActionHead, why: str) -> None:
         self.rejected_actions += 1
         self.get_logger().warning(f"rejected action for episode {msg.episode} step {msg.step}: {why}",
                                   throttle_duration_sec=1.0)
@@ -156,16 +164,16 @@ class SimulatorNode(Node):
     def _to_env_action(self, data: Any) -> tuple[Any, list[float]]:
         """Action message data -> (value for env.step, floats recorded in EnvState.action)."""
         space = self.env.action_space
-        values = np.asarray(data, dtype=np.float64)
         if isinstance(space, gym.spaces.Discrete):
-            if values.shape != (1,) or not float(values[0]).is_integer():
+            if len(data) != 1 or not float(data[0]).is_integer():
                 raise ValueError(f"{self.env_id} has a Discrete action space: send one integer-valued float, "
-                                 f"got {values.tolist()}")
-            index = int(values[0])
-            if not space.contains(np.int64(index)):
+                                 f"got {list(data)}")
+            index = int(data[0])
+            if not int(space.start) <= index < int(space.start) + int(space.n):
                 raise ValueError(f"action {index} is outside {space}")
             return index, [float(index)]
         assert isinstance(space, gym.spaces.Box)
+        values = np.asarray(data, dtype=np.float64)
         if values.size != int(np.prod(space.shape)) or not np.all(np.isfinite(values)):
             raise ValueError(f"{self.env_id} expects {int(np.prod(space.shape))} finite action values, "
                              f"got {values.tolist()}")
@@ -214,7 +222,7 @@ class SimulatorNode(Node):
     def _learned_reward(self, observation: NDArray[np.float64]) -> float:
         if self._theta is None:
             return math.nan
-        return float(self.feature_set(observation[None, :])[0] @ self._theta)
+        return float(self._reward_features(observation[None, :])[0] @ self._theta)
 
     def on_feature_set(self, msg: FeatureSetMsg) -> None:
         from feature4irl_ros.conversions import feature_set_from_msg
@@ -243,13 +251,19 @@ class SimulatorNode(Node):
             self._pending_weights = msg  # applied when its FeatureSet arrives
             self.get_logger().info(f"RewardWeights of epoch {msg.epoch} wait for FeatureSet {msg.feature_set_id}")
             return
+        from feature4irl_ros.core.reward_wrapper import with_constant
+
         names = tuple(msg.feature_names)
-        if names != tuple(self.feature_set.names) or len(msg.weights) != len(names):
+        # The irl node appends the constant feature "1" (a survival bonus / step penalty) by default.
+        candidates = (self.feature_set, with_constant(self.feature_set))
+        matching = [f for f in candidates if tuple(f.names) == names]
+        if not matching or len(msg.weights) != len(names):
             self.get_logger().error(
                 f"ignored RewardWeights of epoch {msg.epoch}: features {list(names)} with {len(msg.weights)} "
                 f"weights do not match FeatureSet {msg.feature_set_id} ({', '.join(self.feature_set.names)})")
             return
         self._pending_weights = None
+        self._reward_features = matching[0]
         self._theta = np.asarray(msg.weights, dtype=np.float64)
         self.get_logger().info(f"learned reward from epoch {msg.epoch}: "
                                + ", ".join(f"{n}={w:+.4g}" for n, w in zip(names, self._theta, strict=True)))
