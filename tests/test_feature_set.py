@@ -89,7 +89,7 @@ def _selected(basis_spec: str, normalization: str) -> FeatureSet:
     norm = Normalization.fit(STATES4, normalization)
     basis = build_basis(basis_spec, norm.apply(STATES4), n_rbf=5, n_fourier=4, seed=3)
     scores = tuple(RNG.uniform(0, 100, size=basis.n_outputs).tolist())
-    scores = (float("nan"), float("inf")) + scores[2:]
+    scores = (float("nan"), float("inf"), *scores[2:])
     picks = tuple(int(i) for i in np.argsort(scores)[-4:][::-1] if np.isfinite(scores[i]))
     return FeatureSet(basis, norm, picks, scores, "CartPole-v1", (), 200, "given:3", {"bandwidth": 0.3})
 

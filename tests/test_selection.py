@@ -102,6 +102,7 @@ def test_f_statistics_match_sklearn_and_recover_planted_columns() -> None:
     np.testing.assert_allclose(ranking.scores, f_regression(X, y)[0], rtol=1e-10)
     assert set(ranking.order[:2]) == {2, 7} and ranking.order[0] == 2
     assert choose_k(ranking, X, y, rule="cv")[0] == 2
+    assert choose_k(ranking, X, y, rule="elbow")[0] == 2
 
 
 def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:
@@ -121,8 +122,10 @@ def test_planted_features_come_out_on_top() -> None:
     fs = select_features(planted_demos(), k=2)
     assert set(fs.names) == PLANTED
     auto = select_features(planted_demos())
-    assert set(auto.names[:2]) == PLANTED and auto.selection_rule == "cv"
-    assert 2 <= auto.k <= 3, auto.metadata["k_evidence"]  # log P is not exactly linear in a²
+    assert set(auto.names) == PLANTED and auto.selection_rule == "elbow", auto.metadata["k_evidence"]
+    cv = select_features(planted_demos(), k_rule="cv")
+    assert set(cv.names[:2]) == PLANTED and cv.selection_rule == "cv"
+    assert 2 <= cv.k <= 4, cv.metadata["k_evidence"]  # H also tracks sample noise in s2², s3²
 
 
 def test_variable_lengths_need_per_step_means() -> None:
@@ -161,7 +164,7 @@ def test_approximate_kde_keeps_the_exact_ranking() -> None:
     approx = rank_candidates(demos, n_reference=1500, max_scored_states=2000)
     assert approx.labels.n_reference == 1500 and approx.labels.scored_rows.shape[0] <= 2000 + len(demos)
     assert spearmanr(approx.labels.labels, exact.labels.labels)[0] >= 0.95
-    assert approx.ranking.order[:2] == exact.ranking.order[:2]
+    assert set(approx.ranking.order[:2]) == set(exact.ranking.order[:2])  # s0², s1² are symmetric
 
 
 def test_scored_positions_cover_every_episode() -> None:

@@ -160,9 +160,9 @@ class TrajectoryLabels:
 def trajectory_labels(
     demos: Demonstrations,
     *,
-    bandwidth: float | str = 0.3,
-    n_reference: int | None = 4000,
-    max_scored_states: int | None = 10000,
+    bandwidth: float | str = 1.0,
+    n_reference: int | None = 2000,
+    max_scored_states: int | None = 20000,
     aggregate: str = "mean",
     points: FloatArray | None = None,
     seed: int = 0,

@@ -108,13 +108,13 @@ def cv_r2_curve(features: FloatArray, labels: FloatArray, order: tuple[int, ...]
     return scores.mean(axis=1), scores.std(axis=1, ddof=1) / np.sqrt(scores.shape[1])
 
 
-def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule: str = "cv",
+def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule: str = "elbow",
              max_k: int | None = None, seed: int = 0) -> tuple[int, dict[str, object]]:
     """Automatic k and the evidence for it.
 
     ``cv`` (one-standard-error rule): with features added in rank order, the smallest k whose repeated
-    5-fold CV R² of H is within one standard error of the best k in 1..max_k. ``elbow``: the k before
-    the largest drop of log10 F between consecutive ranks. ``max_k`` defaults to
+    5-fold CV R² of H is within one standard error of the best k in 1..max_k. ``elbow``: the knee of
+    the sorted F-statistics (:func:`_kneedle`). ``max_k`` defaults to
     min(10, valid candidates, n_traj // 10 (at least 1)) so the regression has >= 10 trajectories per feature.
     """
     if rule not in K_RULES:
@@ -126,17 +126,31 @@ def choose_k(ranking: Ranking, features: FloatArray, labels: FloatArray, *, rule
     if limit < 1:
         raise RankingError(f"max_k must be >= 1, got {max_k}")
     if rule == "elbow":
-        top = ranking.scores[list(ranking.order[: limit + 1])]
-        logs = np.log10(np.maximum(np.where(np.isinf(top), np.finfo(float).max, top), 1e-300))
-        if limit == 1 or len(logs) < 2:
-            return 1, {"rule": "elbow", "max_k": limit}
-        drops = logs[:-1] - logs[1:]
-        k = int(np.argmax(drops[:limit])) + 1
-        return k, {"rule": "elbow", "max_k": limit, "log10_drops": [float(v) for v in drops]}
+        return _kneedle(ranking, limit)
     mean, se = cv_r2_curve(features, labels, ranking.order, limit, seed=seed)
     best = int(np.argmax(mean))
     k = int(np.flatnonzero(mean >= mean[best] - se[best])[0]) + 1
     return k, {"rule": "cv", "max_k": limit, "cv_r2": [float(v) for v in mean], "cv_r2_se": [float(v) for v in se]}
+
+
+def _kneedle(ranking: Ranking, limit: int) -> tuple[int, dict[str, object]]:
+    """Knee of the sorted F curve: the rank farthest below the chord from the best to the worst score.
+
+    Scores are scaled to [0, 1] and ranks to [0, 1] over all valid candidates (Satopää et al. 2011,
+    "Kneedle"). The knee is the first score of the flat tail, so k = the number of candidates ranked
+    above it (at least 1). Infinite scores count as the largest finite one.
+    """
+    scores = ranking.scores[list(ranking.order)]
+    finite = scores[np.isfinite(scores)]
+    scores = np.where(np.isinf(scores), finite.max() if finite.size else 1.0, scores)
+    n = scores.shape[0]
+    if n <= 2 or scores[0] == scores[-1]:
+        return min(limit, n), {"rule": "elbow", "max_k": limit, "distance": []}
+    x = np.arange(n) / (n - 1)
+    y = (scores - scores[-1]) / (scores[0] - scores[-1])
+    distance = (1.0 - x) - y
+    k = min(limit, max(1, int(np.argmax(distance[: limit + 1]))))
+    return k, {"rule": "elbow", "max_k": limit, "distance": [float(v) for v in distance[: limit + 1]]}
 
 
 def check_k(k: int, ranking: Ranking, n_candidates: int) -> int:

@@ -24,11 +24,12 @@ FloatArray = NDArray[np.float64]
 LOG = logging.getLogger(__name__)
 DENSITY_SPACES = ("states", "candidates")
 
-# Defaults chosen on CartPole-v1 expert data (docs/selection.md): KDE on standardised states with
-# bandwidth 0.3, per-step means, raw (unnormalised) features as the IRL loop learned with.
-DEFAULT_BANDWIDTH = 0.3
-DEFAULT_N_REFERENCE = 4000
-DEFAULT_MAX_SCORED = 10000
+# Defaults chosen on CartPole-v1 expert data against the exact KDE (docs/selection.md): KDE on
+# standardised states with bandwidth 1.0, per-step means, raw (unnormalised) features as the IRL loop
+# learned with, a 2,000-state reference subset scored on 20,000 states, k at the knee of the F curve.
+DEFAULT_BANDWIDTH = 1.0
+DEFAULT_N_REFERENCE = 2000
+DEFAULT_MAX_SCORED = 20000
 
 
 class SelectionError(ValueError):
@@ -104,7 +105,7 @@ def select_features(
     *,
     basis: str | Basis = "polynomial",
     k: int | None = None,
-    k_rule: str = "cv",
+    k_rule: str = "elbow",
     max_k: int | None = None,
     degree: int = 2,
     include_constant: bool = False,
@@ -126,10 +127,11 @@ def select_features(
     basis: "polynomial", "rbf", "fourier" or a "+" mix (``degree``, ``include_constant``, ``n_rbf``,
         ``rbf_width``, ``n_fourier``, ``fourier_lengthscale`` configure the parts), or a ready :class:`Basis`
         on normalised states.
-    k: number of features; None chooses it by ``k_rule`` ("cv" or "elbow", at most ``max_k``).
+    k: number of features; None chooses it by ``k_rule`` ("elbow": knee of the sorted F-statistics, or
+        "cv": one-standard-error rule on cross-validated R² of H; at most ``max_k``).
     normalization: "none" (raw states, the default the IRL loop learned with), "scale" or "zscore",
         fitted on the demonstration states and stored in the FeatureSet.
-    bandwidth: KDE bandwidth in standardised units, or "scott"/"silverman" (None: the default 0.3).
+    bandwidth: KDE bandwidth in standardised units, or "scott"/"silverman" (None: the default 1.0).
     density_space: "states" (standardised states) or "candidates" (standardised candidate features).
     aggregate: "mean" (per-step means of features and log-density) or "sum" (the paper's sums).
     n_reference, max_scored_states: KDE approximation budget; None for the exact KDE.

@@ -1,0 +1,132 @@
+"""Benchmark of the automated feature selection: time, memory, agreement with the exact KDE.
+
+Demonstrations come from the cached true-reward experts (``core/experts.py``, trained once under
+``.cache/experts/``): 200 CartPole-v1 episodes and 100 Acrobot-v1 episodes (reset seeds from
+``--rollout-seed``). Acrobot experts finish in ~80 steps, so a second Acrobot case times 100 full
+500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states).
+
+The exact KDE (every state a reference, every state scored: 1e10 kernel terms for CartPole) takes
+minutes on 2 cores; its labels are cached under ``.cache/selection/`` keyed by a hash of the states and
+settings. Prints one ``name=value`` line per figure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import resource
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.core.ranking import f_statistics
+from feature4irl_ros.core.selection import rank_candidates, select_features
+
+CACHE = Path(__file__).resolve().parents[1] / ".cache" / "selection"
+
+
+def emit(name: str, value: Any) -> None:
+    print(f"{name}={value}", flush=True)
+
+
+def cartpole(seed: int) -> Demonstrations:
+    from feature4irl_ros.core.experts import cached_expert, rollout_demonstrations
+
+    return rollout_demonstrations(cached_expert("CartPole-v1", seed=0), "CartPole-v1", n_episodes=200, seed=seed)
+
+
+def acrobot(seed: int) -> Demonstrations:
+    from feature4irl_ros.core.experts import cached_expert, rollout_demonstrations
+
+    return rollout_demonstrations(cached_expert("Acrobot-v1", seed=0), "Acrobot-v1", n_episodes=100, seed=seed)
+
+
+def acrobot_random(seed: int) -> Demonstrations:
+    from feature4irl_ros.core.experts import rollout_demonstrations
+
+    rng = np.random.default_rng(seed)
+
+    def policy(obs: np.ndarray) -> np.ndarray:
+        return rng.integers(0, 3, size=obs.shape[0])
+
+    return rollout_demonstrations(policy, "Acrobot-v1", n_episodes=100, seed=seed)
+
+
+def exact_labels(demos: Demonstrations, settings: dict[str, Any]) -> np.ndarray:
+    """H from the exact KDE (cached on disk)."""
+    digest = hashlib.sha256(demos.all_states().tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
+                            .encode()).hexdigest()[:20]
+    path = CACHE / f"exact-{digest}.npy"
+    if path.is_file():
+        return np.load(path)
+    start = time.perf_counter()
+    result = rank_candidates(demos, n_reference=None, max_scored_states=None, **settings)
+    emit("exact_kde_s", round(time.perf_counter() - start, 1))
+    CACHE.mkdir(parents=True, exist_ok=True)
+    np.save(path, result.labels.labels)
+    return result.labels.labels
+
+
+def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None:
+    emit(f"{tag}_trajectories", len(demos))
+    emit(f"{tag}_states", demos.total_states)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fs = select_features(demos, seed=0)
+        times.append(time.perf_counter() - start)
+    emit(f"{tag}_selection_s", round(min(times), 3))
+    emit(f"{tag}_selection_median_s", round(float(np.median(times)), 3))
+    emit(f"{tag}_candidates", len(fs.candidate_names))
+    emit(f"{tag}_selected", ",".join(fs.names))
+    emit(f"{tag}_k", fs.k)
+    order = np.argsort(-np.nan_to_num(np.array(fs.candidate_scores), nan=-np.inf), kind="stable")
+    emit(f"{tag}_ranking", ",".join(fs.candidate_names[i] for i in order))
+    tracemalloc.start()
+    select_features(demos, seed=0)
+    emit(f"{tag}_selection_peak_alloc_mb", round(tracemalloc.get_traced_memory()[1] / 2**20, 1))
+    tracemalloc.stop()
+    if not exact:
+        return
+    settings = {"bandwidth": fs.metadata["bandwidth"], "density_space": fs.metadata["density_space"],
+                "aggregate": fs.metadata["aggregate"]}
+    truth = exact_labels(demos, settings)
+    approx = rank_candidates(demos, seed=0, **settings)
+    truth_scores = f_statistics(approx.trajectory_features, truth).scores
+    valid = np.isfinite(truth_scores)
+    emit(f"{tag}_rank_corr", round(float(spearmanr(approx.ranking.scores[valid], truth_scores[valid])[0]), 4))
+    emit(f"{tag}_label_rank_corr", round(float(spearmanr(approx.labels.labels, truth)[0]), 4))
+    exact_order = np.argsort(-np.where(valid, truth_scores, -np.inf), kind="stable")
+    emit(f"{tag}_exact_ranking", ",".join(fs.candidate_names[i] for i in exact_order))
+    for seed in (1, 2):
+        other = rank_candidates(demos, seed=seed, **settings)
+        emit(f"{tag}_rank_corr_seed{seed}",
+             round(float(spearmanr(other.ranking.scores[valid], truth_scores[valid])[0]), 4))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rollout-seed", type=int, default=1000)
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-exact", action="store_true", help="skip the (slow, cached) exact-KDE comparison")
+    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500")
+    args = parser.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+    makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random}
+    emit("rollout_seed", args.rollout_seed)
+    for tag in args.tasks.split(","):
+        bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats)
+    emit("peak_rss_mb", round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
