@@ -147,7 +147,7 @@ class IrlNode(Node):
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.feature_set_id = self._feature_set.id
         msg.env_id = self._env_id
-        msg.feature_names = list(self._feature_set.names)
+        msg.feature_names = list(stats.feature_names)  # the FeatureSet's names, plus "1" when a constant is added
         msg.weights = [float(w) for w in stats.theta]
         msg.epoch = int(stats.epoch)
         msg.learning_rate = float(stats.learning_rate)
@@ -156,7 +156,7 @@ class IrlNode(Node):
         self.weights_pub.publish(msg)
         self.get_logger().info(
             f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, gap {stats.gap_norm:.3f}, θ = "
-            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(self._feature_set.names, stats.theta, strict=True)))
+            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(stats.feature_names, stats.theta, strict=True)))
         self._publish_status("epoch_done", int(stats.epoch), stats)
 
     def _publish_status(self, phase: str, epoch: int, stats: Any = None) -> None:

@@ -1,0 +1,150 @@
+"""The four nodes as separate processes on this run's isolated ROS domain, with a tiny budget."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from feature4irl_ros.core.experts import sha256_of
+
+VENV_BIN = Path(sys.executable).parent
+N_EPISODES = 4
+EPOCHS = 2
+
+
+def _start(name: str, *params: str, log_dir: Path) -> tuple[subprocess.Popen[bytes], Path]:
+    log = log_dir / f"{name}.log"
+    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
+    return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT), log
+
+
+def _interrupt(process: subprocess.Popen[bytes], timeout: float = 30) -> int:
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            return -9
+    return int(process.returncode)
+
+
+@pytest.fixture(scope="module")
+def tiny_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A real (barely trained) PPO CartPole policy: episodes of a few dozen steps."""
+    import torch
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    path = tmp_path_factory.mktemp("policy") / "policy.zip"
+    PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu",
+        policy_kwargs={"net_arch": [8]}).learn(64).save(path)
+    return path
+
+
+class _Listener:
+    """Counts /sim/state and /sim/action, keeps RewardWeights, in this test process."""
+
+    def __init__(self, context: Any) -> None:
+        import rclpy
+        from feature4irl_msgs.msg import Action, EnvState, RewardWeights
+        from rclpy.executors import SingleThreadedExecutor
+
+        from feature4irl_ros.nodes.qos import ACTION_QOS, LATCHED_QOS, STATE_QOS
+
+        self.node = rclpy.create_node("integration_listener", context=context)
+        self.states: list[tuple[int, int]] = []
+        self.actions = 0
+        self.weights: list[Any] = []
+        self.node.create_subscription(EnvState, "/sim/state", lambda m: self.states.append((m.episode, m.step)),
+                                      STATE_QOS)
+        self.node.create_subscription(Action, "/sim/action", self._on_action, ACTION_QOS)
+        self.node.create_subscription(RewardWeights, "/irl/reward_weights", self.weights.append, LATCHED_QOS)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+
+    def _on_action(self, _msg: Any) -> None:
+        self.actions += 1
+
+    def spin_until(self, condition: Any, timeout: float, processes: list[subprocess.Popen[bytes]] = ()) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return bool(condition())
+
+
+@pytest.mark.slow
+def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy_context: Any) -> None:
+    import rclpy
+    from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
+    from rclpy.executors import SingleThreadedExecutor
+
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.nodes.qos import LATCHED_QOS
+
+    listener = _Listener(rclpy_context)
+    bag = tmp_path / "bag"
+    sim, sim_log = _start("simulator", "env_id:=CartPole-v1", "seed:=3", log_dir=tmp_path)
+    expert, expert_log = _start("expert", f"policy:={tiny_policy}", f"policy_sha256:={sha256_of(tiny_policy)}",
+                                f"n_episodes:={N_EPISODES}", f"bag_path:={bag}", log_dir=tmp_path)
+    try:
+        assert expert.wait(timeout=120) == 0, expert_log.read_text()
+        listener.spin_until(lambda: False, 1.0)  # drain what is still in flight
+    finally:
+        sim_rc = _interrupt(sim)
+        _interrupt(expert)
+    assert sim_rc == 0, sim_log.read_text()
+    assert (bag / "metadata.yaml").is_file(), "bag not finalised"
+    demos = read_demonstrations(bag)
+    assert len(demos) == N_EPISODES
+    steps = int(sum(ep.length - 1 for ep in demos))
+    # every state of every recorded episode crossed DDS exactly once, and one action per step
+    recorded = {(ep.metadata["episode"], t) for ep in demos for t in range(ep.length)}
+    assert recorded <= set(listener.states)
+    assert listener.actions >= steps
+
+    feature_json = tmp_path / "feature_set.json"
+    selector, selector_log = _start("selector", f"bags:=['{bag}']", f"output_json:={feature_json}", "k:=3",
+                                    log_dir=tmp_path)
+    irl = None
+    try:
+        assert listener.spin_until(feature_json.exists, 120), selector_log.read_text()
+        # a subscriber created after the selector published still receives the latched FeatureSet
+        late: list[Any] = []
+        late_node = rclpy.create_node("late_subscriber", context=rclpy_context)
+        late_node.create_subscription(FeatureSetMsg, "/irl/feature_set", late.append, LATCHED_QOS)
+        executor = SingleThreadedExecutor(context=rclpy_context)
+        executor.add_node(late_node)
+        deadline = time.monotonic() + 30
+        while not late and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        assert late, "late subscriber got no FeatureSet"
+        feature_names = list(late[0].feature_names)
+        assert len(feature_names) == 3
+
+        irl, irl_log = _start("irl", f"bags:=['{bag}']", f"run_dir:={tmp_path / 'irl'}", f"epochs:={EPOCHS}",
+                              "timesteps_per_epoch:=256", "num_rollouts:=2", "exit_when_done:=true",
+                              log_dir=tmp_path)
+        assert listener.spin_until(lambda: irl.poll() is not None, 240), irl_log.read_text()
+        assert irl.returncode == 0, irl_log.read_text()
+        listener.spin_until(lambda: len(listener.weights) >= EPOCHS, 10)
+        assert [w.epoch for w in listener.weights] == list(range(1, EPOCHS + 1))
+        # the FeatureSet's names, in order, plus the constant feature the IRL loop adds by default
+        assert all(list(w.feature_names) == [*feature_names, "1"] for w in listener.weights)
+        assert all(w.feature_set_id == late[0].id for w in listener.weights)
+        executor.shutdown()
+        late_node.destroy_node()
+    finally:
+        assert _interrupt(selector) == 0, selector_log.read_text()
+        if irl is not None:
+            _interrupt(irl)
+    assert (tmp_path / "irl" / "latest").exists()
