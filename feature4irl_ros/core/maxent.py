@@ -64,7 +64,8 @@ class IrlConfig:
     the true reward after every epoch (0 = none). ``add_constant``: append the constant feature "1"
     (see :class:`~feature4irl_ros.core.reward_wrapper.WithConstant`) unless the set already has it.
     ``stop_rel_gap``: stop once ‖μ_e − μ_a‖ / ‖μ_e‖ stayed below it for ``stop_patience`` epochs in a
-    row (feature matching reached; uses no true reward). ``max_wall_s``: no new epoch after this long.
+    row (feature matching reached; uses no true reward). ``max_wall_s``: no epoch that would end
+    after this many seconds (judged by the previous epoch's duration).
     ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained on) of the epoch whose
     rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can drift away from a matched
     policy in later epochs (measured on CartPole); ``"last"`` returns the last epoch's.
@@ -276,8 +277,11 @@ class MaxEntIRL:
             if self.stop.is_set():
                 stopped = True
                 break
-            if cfg.max_wall_s is not None and history and history[-1].wall_s >= cfg.max_wall_s:
-                break
+            if cfg.max_wall_s is not None and history:
+                # do not start an epoch expected (from the last one's duration) to end past the budget
+                last_s = history[-1].wall_s - (history[-2].wall_s if len(history) > 1 else 0.0)
+                if history[-1].wall_s + last_s > cfg.max_wall_s:
+                    break
             if cfg.stop_rel_gap is not None and _converged(history, cfg, float(np.linalg.norm(mu_e))):
                 converged = True
                 break
