@@ -363,3 +363,61 @@ def test_learned_reward_follows_feature_set_and_weights(tmp_path: Path, rclpy_co
         rc = _stop(sim)
         graph.close()
     assert rc == 0, log.read_text()
+
+
+def test_vecnormalize_statistics_are_applied_when_acting(tmp_path: Path, cartpole_policy: Path) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from feature4irl_ros.core.experts import ExpertPolicy
+    from feature4irl_ros.nodes.expert import ExpertError, load_policy
+    from feature4irl_ros.nodes.fast_policy import compile_actor
+
+    venv = VecNormalize(make_vec_env("CartPole-v1", n_envs=2, seed=0))
+    venv.reset()
+    for _ in range(50):
+        venv.step(np.array([0, 1]))
+    stats = tmp_path / "vecnormalize.pkl"
+    venv.save(str(stats))
+    policy = load_policy(str(cartpole_policy), algo="ppo", sha256="", vecnormalize=str(stats))
+    np.testing.assert_array_equal(policy.obs_rms.mean, venv.obs_rms.mean)
+    obs = np.random.default_rng(0).normal(size=(200, 4))
+    actor = compile_actor(policy, deterministic=True, seed=0)
+    assert actor is not None
+    normalized = policy.act(obs, deterministic=True)
+    assert np.array_equal(actor.act(obs), normalized)
+    # acting = the plain policy on (obs - mean) / sqrt(var + eps), clipped; and that differs from raw obs
+    assert not np.array_equal(ExpertPolicy.load(cartpole_policy).act(obs, deterministic=True), normalized)
+    raw = ExpertPolicy.load(cartpole_policy).act(np.clip((obs - venv.obs_rms.mean) / np.sqrt(venv.obs_rms.var + 1e-8),
+                                                         -10, 10), deterministic=True)
+    assert np.array_equal(normalized, raw)
+    bad = tmp_path / "bad.pkl"
+    bad.write_bytes(__import__("pickle").dumps([1, 2, 3]))
+    with pytest.raises(ExpertError, match="VecNormalize"):
+        load_policy(str(cartpole_policy), algo="ppo", sha256="", vecnormalize=str(bad))
+
+
+def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any) -> None:
+    graph = _Graph(rclpy_context)
+    log = tmp_path / "simulator.log"
+    sim = _start("simulator", ["max_episodes:=2", "seed:=9"], log)
+    try:
+        answered: set[tuple[int, int]] = set()
+
+        def drive() -> bool:  # answer every new non-terminal state, like an expert would
+            for state in graph.states:
+                key = (state.episode, state.step)
+                if key not in answered and not (state.terminated or state.truncated):
+                    answered.add(key)
+                    graph.act(state, 1.0)
+            return sim.poll() is not None
+
+        assert graph.spin_until(drive, 60), log.read_text()
+        graph.spin_until(lambda: False, 0.3)
+    finally:
+        rc = _stop(sim)
+        graph.close()
+    assert rc == 0, log.read_text()
+    ends = [s for s in graph.states if s.terminated or s.truncated]
+    assert [(s.episode, s.reset_seed) for s in ends] == [(0, 9), (1, 10)]
+    assert _number(log, r"simulated (\d+) steps") == sum(s.step for s in ends) == len(answered)
