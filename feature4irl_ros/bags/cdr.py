@@ -26,20 +26,24 @@ class _Layout:
     def __init__(self) -> None:
         self.parts = ["<4s"]
         self.pos = 0
+        self.slots: list[tuple[int, int]] = []  # (byte offset in the message, byte size) of each field
 
     def add(self, code: str, size: int, count: int = 1) -> None:
         if count == 0:
+            self.slots.append((4 + self.pos, 0))
             return
         pad = -self.pos % size
         if pad:
             self.parts.append(f"{pad}x")
             self.pos += pad
         self.parts.append(f"{count}{code}" if count != 1 else code)
+        self.slots.append((4 + self.pos, size * count))
         self.pos += size * count
 
     def add_string(self, nbytes_with_nul: int) -> None:
         self.add("I", 4)
         self.parts.append(f"{nbytes_with_nul}s")
+        self.slots.append((4 + self.pos, nbytes_with_nul))
         self.pos += nbytes_with_nul
 
     def struct(self) -> struct.Struct:
@@ -54,6 +58,10 @@ def _add_header(layout: _Layout, frame_len: int) -> None:
 
 @functools.lru_cache(maxsize=512)
 def _env_state_struct(frame_len: int, env_len: int, n_obs: int, n_act: int, fs_len: int) -> struct.Struct:
+    return _env_state_layout(frame_len, env_len, n_obs, n_act, fs_len).struct()
+
+
+def _env_state_layout(frame_len: int, env_len: int, n_obs: int, n_act: int, fs_len: int) -> _Layout:
     layout = _Layout()
     _add_header(layout, frame_len)
     layout.add_string(env_len)
@@ -69,18 +77,50 @@ def _env_state_struct(frame_len: int, env_len: int, n_obs: int, n_act: int, fs_l
     layout.add("q", 8)
     layout.add("?", 1)
     layout.add("?", 1)
-    return layout.struct()
+    return layout
 
 
 @functools.lru_cache(maxsize=512)
 def _action_struct(frame_len: int, n_act: int) -> struct.Struct:
+    return _action_layout(frame_len, n_act).struct()
+
+
+def _action_layout(frame_len: int, n_act: int) -> _Layout:
     layout = _Layout()
     _add_header(layout, frame_len)
     layout.add("I", 4)
     layout.add("I", 4)
     layout.add("I", 4)
     layout.add("d", 8, n_act)
-    return layout.struct()
+    return layout
+
+
+def _fill(layout: _Layout, n: int, columns: Sequence[NDArray[np.generic] | bytes]) -> list[memoryview]:
+    """N messages of one fixed ``layout`` from per-field columns (arrays of N rows, or bytes for all)."""
+    size = 4 + layout.pos
+    out = np.zeros((n, size), dtype=np.uint8)
+    out[:, :4] = np.frombuffer(CDR_LE_HEADER, dtype=np.uint8)
+    for (offset, nbytes), values in zip(layout.slots, columns, strict=True):
+        if not nbytes:
+            continue
+        if isinstance(values, bytes):
+            out[:, offset:offset + nbytes] = np.frombuffer(values, dtype=np.uint8)
+        else:
+            out[:, offset:offset + nbytes] = np.ascontiguousarray(values).view(np.uint8).reshape(n, nbytes)
+    view = out.reshape(-1).data
+    return [view[i * size:(i + 1) * size] for i in range(n)]
+
+
+def encode_actions(
+    *, stamp_ns: NDArray[np.int64], episode: NDArray[np.int64], step: NDArray[np.int64], data: NDArray[np.float64]
+) -> list[memoryview]:
+    """CDR of N Actions at once (``data`` ``(N, m)``, no frame id)."""
+    n, m = data.shape
+    sec, nanosec = np.divmod(stamp_ns, 1_000_000_000)
+    return _fill(_action_layout(1, m), n, [
+        sec.astype("<i4"), nanosec.astype("<u4"), np.full(n, 1, "<u4"), b"\0", episode.astype("<u4"),
+        step.astype("<u4"), np.full(n, m, "<u4"), data.astype("<f8"),
+    ])
 
 
 def encode_env_state(
@@ -115,6 +155,33 @@ def encode_action(*, stamp_ns: int, episode: int, step: int, data: Sequence[floa
     packer = _action_struct(len(frame_id) + 1, len(data))
     sec, nanosec = divmod(stamp_ns, 1_000_000_000)
     return packer.pack(CDR_LE_HEADER, sec, nanosec, len(frame_id) + 1, frame_id, episode, step, len(data), *data)
+
+
+def encode_env_states(
+    *,
+    stamp_ns: NDArray[np.int64],
+    env_id: bytes,
+    episode: NDArray[np.int64],
+    step: NDArray[np.int64],
+    observation: NDArray[np.float64],
+    action: NDArray[np.float64],
+    reward: NDArray[np.float64],
+    reset_seed: NDArray[np.int64],
+    terminated: NDArray[np.bool_],
+    truncated: NDArray[np.bool_],
+) -> list[memoryview]:
+    """CDR of N EnvStates at once (observation ``(N, d)``, action ``(N, m)``, m may be 0; no frame id,
+    NaN learned reward, empty feature set id): one vectorised fill of the fixed byte layout."""
+    n, d = observation.shape
+    m = action.shape[1]
+    sec, nanosec = np.divmod(stamp_ns, 1_000_000_000)
+    return _fill(_env_state_layout(1, len(env_id) + 1, d, m, 1), n, [
+        sec.astype("<i4"), nanosec.astype("<u4"), np.full(n, 1, "<u4"), b"\0",
+        np.full(n, len(env_id) + 1, "<u4"), env_id + b"\0", episode.astype("<u4"), step.astype("<u4"),
+        np.full(n, d, "<u4"), observation.astype("<f8"), np.full(n, m, "<u4"), action.astype("<f8"),
+        reward.astype("<f8"), np.full(n, np.nan, "<f8"), np.full(n, 1, "<u4"), b"\0",
+        reset_seed.astype("<i8"), terminated.astype(np.uint8), truncated.astype(np.uint8),
+    ])
 
 
 class FastDecodeUnsupportedError(Exception):

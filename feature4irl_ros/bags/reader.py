@@ -167,35 +167,39 @@ def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> BagE
     if len(cols.env_ids) > 1:
         raise BagError(f"{bag.path}: {topic} mixes tasks {', '.join(cols.env_ids)}; record one task per bag")
     env_id = cols.env_ids[0] if cols.env_ids else ""
-    summaries = _summaries(bag, episode_topic)
     n = len(cols.step)
     new = np.ones(n, dtype=bool)
     new[1:] = (cols.step[1:] == 0) | (cols.episode[1:] != cols.episode[:-1])
     starts = np.flatnonzero(new)
     ends = np.append(starts[1:], n)
+    # Per-episode checks, vectorised: steps 0..T contiguous, final flag, actions/rewards on steps 1..T.
+    position = np.arange(n) - np.repeat(starts, ends - starts)
+    contiguous = np.logical_and.reduceat(cols.step == position, starts)
+    flagged = cols.terminated[ends - 1] | cols.truncated[ends - 1]
+    with_actions = cols.action.shape[1] > 0
+    actions_ok = np.logical_and.reduceat(cols.has_action | (position == 0), starts) & with_actions
+    rewards_ok = np.logical_and.reduceat(np.isfinite(cols.reward) | (position == 0), starts)
+    summaries = _summaries(bag, episode_topic) if np.any(contiguous & ~flagged) else {}
     episodes: list[Episode] = []
     dropped: list[str] = []
-    with_actions = cols.action.shape[1] > 0
-    for a, b in zip(starts.tolist(), ends.tolist(), strict=True):
+    for k, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
         index = int(cols.episode[a])
-        steps = cols.step[a:b]
-        if steps[0] != 0 or np.any(np.diff(steps) != 1):
-            dropped.append(f"episode {index}: steps {int(steps[0])}..{int(steps[-1])} not contiguous from 0 "
-                           f"({b - a} states)")
+        if not contiguous[k]:
+            dropped.append(f"episode {index}: steps {int(cols.step[a])}..{int(cols.step[b - 1])} not contiguous "
+                           f"from 0 ({b - a} states)")
             continue
         terminated, truncated = bool(cols.terminated[b - 1]), bool(cols.truncated[b - 1])
         summary = summaries.get(index)
-        if not (terminated or truncated) and (summary is None or summary[0] != b - a - 1):
+        confirmed = summary is not None and summary[0] == b - a - 1
+        if not (flagged[k] or confirmed):
             dropped.append(f"episode {index}: no final state ({b - a} states, recording ended mid-episode)")
             continue
-        if summary is not None and summary[0] == b - a - 1:
+        if summary is not None and confirmed:
             terminated, truncated = terminated or summary[1], truncated or summary[2]
-        actions = cols.action[a + 1:b] if with_actions and np.all(cols.has_action[a + 1:b]) else None
-        rewards = cols.reward[a + 1:b]
         episodes.append(Episode(
             states=cols.observation[a:b],
-            actions=actions,
-            rewards=rewards if np.all(np.isfinite(rewards)) else None,
+            actions=cols.action[a + 1:b] if actions_ok[k] else None,
+            rewards=cols.reward[a + 1:b] if rewards_ok[k] else None,
             terminated=terminated, truncated=truncated,
             metadata={"episode": index, "reset_seed": int(cols.reset_seed[a])},
         ))

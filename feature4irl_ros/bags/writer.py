@@ -15,7 +15,8 @@ import struct
 import threading
 import time
 import weakref
-from collections.abc import Iterator, Mapping, Sequence
+from collections import defaultdict
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from io import BytesIO
 from pathlib import Path
 from types import FrameType, TracebackType
@@ -31,7 +32,7 @@ from feature4irl_ros import __version__
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.msg_types import MSG_NAMES, type_name, typestore
 
-from .cdr import encode_action, encode_env_state
+from .cdr import encode_action, encode_actions, encode_env_state, encode_env_states
 from .errors import BagError
 from .source import CUSTOM_DATA_RECORD  # MCAP metadata record with custom_data, written first (survives SIGKILL)
 
@@ -64,44 +65,80 @@ def _write_metadata_record(storage: McapWriter, name: str, values: Mapping[str, 
 
 
 class _FastMcapWriter(McapWriter):
-    """rosbags' MCAP storage with a single-pack ``write`` (same records; 3x faster)."""
+    """rosbags' MCAP storage with a lean per-message ``write`` (same records, several times faster).
+
+    Time ranges and per-channel counts are computed once per chunk in :meth:`close_chunk` from the
+    chunk's message index instead of on every message.
+    """
 
     _MESSAGE_HEAD = struct.Struct("<BQHIQQ")  # opcode, record length, channel, sequence, log/publish time
+    _RECORD_HEAD = struct.Struct("<BQ")
+    CHUNK_BYTES = 2**20
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
-        if timestamp < self.message_start_time:
-            self.message_start_time = timestamp
-        if timestamp > self.message_end_time:
-            self.message_end_time = timestamp
-        cid = connection.id
-        self.channel_stats[cid] += 1
         chunk = self.chunk
-        if timestamp < chunk.message_start_time:
-            chunk.message_start_time = timestamp
-        if timestamp > chunk.message_end_time:
-            chunk.message_end_time = timestamp
         bio = chunk.bio
-        chunk.msgs[cid].append((timestamp, bio.tell()))
-        bio.write(self._MESSAGE_HEAD.pack(0x05, 22 + len(data), cid, 0, timestamp, timestamp))
+        chunk.msgs[connection.id].append((timestamp, bio.tell()))
+        bio.write(self._MESSAGE_HEAD.pack(0x05, 22 + len(data), connection.id, 0, timestamp, timestamp))
         bio.write(data)
-        if bio.tell() > 2**20:
+        if bio.tell() > self.CHUNK_BYTES:
             self.close_chunk()
+
+    def close_chunk(self) -> None:
+        chunk = self.chunk
+        indexes = {cid: np.array(msgs, dtype=np.uint64).reshape(-1, 2) for cid, msgs in chunk.msgs.items() if msgs}
+        if indexes:
+            chunk.message_start_time = int(min(int(a[:, 0].min()) for a in indexes.values()))
+            chunk.message_end_time = int(max(int(a[:, 0].max()) for a in indexes.values()))
+            self.message_start_time = min(self.message_start_time, chunk.message_start_time)
+            self.message_end_time = max(self.message_end_time, chunk.message_end_time)
+            for cid, array in indexes.items():
+                self.channel_stats[cid] += len(array)
+        content = chunk.bio.getvalue()
+        compressed = self.compressor(content)
+        rec = BytesIO()
+        rec.write(struct.pack("<QQQI", chunk.message_start_time, chunk.message_end_time, len(content), 0))
+        write_string(rec, self.compression)
+        rec.write(struct.pack("<Q", len(compressed)))
+        rec.write(compressed)
+        chunk_start = self.bio.tell()
+        write_record(self.bio, 0x06, rec)
+        chunk_end = self.bio.tell()
+        offsets: list[tuple[int, int]] = []
+        for cid, array in indexes.items():
+            offsets.append((cid, self.bio.tell()))
+            body = struct.pack("<HI", cid, array.size * 8) + array.astype("<u8").tobytes()
+            self.bio.write(self._RECORD_HEAD.pack(0x07, len(body)))
+            self.bio.write(body)
+        info = BytesIO()
+        info.write(struct.pack("<QQQQI", chunk.message_start_time, chunk.message_end_time, chunk_start,
+                               chunk_end - chunk_start, len(offsets) * 10))
+        for cid, offset in offsets:
+            info.write(struct.pack("<HQ", cid, offset))
+        info.write(struct.pack("<Q", self.bio.tell() - chunk_end))
+        write_string(info, self.compression)
+        info.write(struct.pack("<QQ", len(compressed), len(content)))
+        self.chunks.append(info)
+        self.chunk = type(chunk)(2**63 - 1, 0, BytesIO(), defaultdict(list))
 
 
 class _Writer(Writer):
-    """rosbags' rosbag2 Writer using :class:`_FastMcapWriter` and a lean ``write``."""
+    """rosbags' rosbag2 Writer on :class:`_FastMcapWriter`; counts and time range come from the storage."""
 
     STORAGE_PLUGINS = {**Writer.STORAGE_PLUGINS, StoragePlugin.MCAP: _FastMcapWriter}  # noqa: RUF012
 
     def write(self, connection: Connection, timestamp: int, data: bytes | memoryview) -> None:
-        # Same bookkeeping as Writer.write, without its O(connections) equality check per message.
         assert self.storage is not None
         self.storage.write(connection, timestamp, data)
-        self.counts[connection.id] += 1
-        if timestamp < self.min_timestamp:
-            self.min_timestamp = timestamp
-        if timestamp > self.max_timestamp:
-            self.max_timestamp = timestamp
+
+    def close(self) -> None:
+        storage = cast(_FastMcapWriter, self.storage)
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+        self.counts.update(storage.channel_stats)
+        if any(storage.channel_stats.values()):
+            self.min_timestamp, self.max_timestamp = storage.message_start_time, storage.message_end_time
+        super().close()
 
 
 def _close_if_alive(ref: weakref.ref[BagWriter]) -> None:
@@ -138,7 +175,7 @@ class BagWriter:
         for key, value in data.items():
             self._writer.set_custom_data(key, value)
         self._writer.open()
-        self._storage = cast(McapWriter, self._writer.storage)
+        self._storage = cast(_FastMcapWriter, self._writer.storage)
         _write_metadata_record(self._storage, CUSTOM_DATA_RECORD, data)
         self._storage.bio.flush()
         self.custom_data = data
@@ -184,7 +221,7 @@ class BagWriter:
             with self._lock:
                 if self._closed:
                     raise BagError(f"{self.path} is closed: no more messages can be written")
-                self._writer.write(connection, int(timestamp_ns), cdr)
+                self._storage.write(connection, int(timestamp_ns), cdr)
                 self._count += 1
                 if self._flush_every > 0 and time.monotonic() - self._last_flush >= self._flush_every:
                     self._flush_locked()
@@ -198,6 +235,24 @@ class BagWriter:
         connection = self._connections.get(topic)
         msgtype = connection.msgtype if connection is not None else ""
         self.write_cdr(topic, self._store.serialize_cdr(msg, msgtype) if msgtype else b"", timestamp_ns)
+
+    def write_many(self, items: Iterable[tuple[str, bytes | memoryview, int]]) -> None:
+        """Append many (topic, CDR, timestamp ns) messages under one lock (bulk export)."""
+        with self._guard():
+            write = self._storage.write
+            for k, (topic, cdr, timestamp_ns) in enumerate(items):
+                connection = self._connections.get(topic)
+                if connection is None:
+                    raise BagError(f"topic {topic} was not added to {self.path}: call add_topic(topic, type) first")
+                write(connection, timestamp_ns, cdr)
+                self._count += 1
+                if k % 4096 == 4095 and self._flush_every > 0 and \
+                        time.monotonic() - self._last_flush >= self._flush_every:
+                    self._flush_locked()
+
+    def serialize(self, msg: Any, msg_type: str) -> bytes | memoryview:
+        """CDR of a rosbags message object of ``msg_type``."""
+        return self._store.serialize_cdr(msg, full_type_name(msg_type))
 
     def message(self, msg_type: str, **fields: Any) -> Any:
         """A rosbags message object of ``msg_type`` built from ``fields``."""
@@ -331,17 +386,56 @@ class EnvStateRecorder:
         self.writer.write_cdr(self.topics[1], encode_action(stamp_ns=stamp_ns, episode=episode, step=step,
                                                             data=data), stamp_ns)
 
-    def episode_end(self, stamp_ns: int, *, episode: int, length: int, true_return: float, reset_seed: int,
-                    terminated: bool, truncated: bool) -> None:
+    def summary_cdr(self, stamp_ns: int, *, episode: int, length: int, true_return: float, reset_seed: int,
+                    terminated: bool, truncated: bool) -> bytes:
+        """CDR of one EpisodeSummary (learned return NaN)."""
         w = self.writer
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
         header = w.message("std_msgs/msg/Header", stamp=w.message("builtin_interfaces/msg/Time", sec=sec,
                                                                   nanosec=nanosec), frame_id="")
-        w.write(self.topics[2], w.message(
-            "EpisodeSummary", header=header, env_id=self.env_id, episode=episode, length=length,
-            true_return=true_return, learned_return=float("nan"), reset_seed=reset_seed,
-            terminated=terminated, truncated=truncated,
-        ), stamp_ns)
+        msg = w.message("EpisodeSummary", header=header, env_id=self.env_id, episode=episode, length=length,
+                        true_return=true_return, learned_return=float("nan"), reset_seed=reset_seed,
+                        terminated=terminated, truncated=truncated)
+        return bytes(w.serialize(msg, "EpisodeSummary"))
+
+    def episode_end(self, stamp_ns: int, *, episode: int, length: int, true_return: float, reset_seed: int,
+                    terminated: bool, truncated: bool) -> None:
+        self.writer.write_cdr(self.topics[2], self.summary_cdr(
+            stamp_ns, episode=episode, length=length, true_return=true_return, reset_seed=reset_seed,
+            terminated=terminated, truncated=truncated), stamp_ns)
+
+
+def _episode_columns(demos: Demonstrations, start_ns: int, step_ns: int) -> dict[str, Any]:
+    """Per-state columns of the expert's recording layout for all episodes (see write_demonstrations)."""
+    lengths = demos.lengths
+    n = int(lengths.sum())
+    first = np.concatenate([[0], np.cumsum(lengths)[:-1]])
+    episode = np.repeat(np.arange(len(demos)), lengths)
+    step = np.arange(n) - np.repeat(first, lengths)
+    last = step == np.repeat(lengths - 1, lengths)
+    m_of = [e.actions.shape[1] if e.actions is not None else 0 for e in demos]
+    m = max(m_of, default=0)
+    action = np.full((n, m), np.nan)
+    reward = np.zeros(n)
+    act_rows, act_data = [], []
+    for i, e in enumerate(demos.episodes):
+        a, t = int(first[i]), e.length - 1
+        if e.actions is not None and m_of[i] == m:
+            action[a + 1:a + 1 + t] = e.actions[:t]
+            act_rows.append(np.arange(a, a + len(e.actions)))
+            act_data.append(e.actions)
+        reward[a + 1:a + 1 + t] = e.rewards if e.rewards is not None else np.nan
+    flags = np.array([[e.terminated, e.truncated] for e in demos], dtype=bool)
+    seeds = np.array([int(e.metadata.get("reset_seed", -1)) for e in demos], dtype=np.int64)
+    return {
+        "n": n, "m_of": m_of, "episode": episode, "step": step, "stamp_ns": start_ns + np.arange(n) * step_ns,
+        "action": action, "has_action": (step > 0) & np.repeat(np.array(m_of) == m, lengths) & (m > 0),
+        "reward": reward, "terminated": last & np.repeat(flags[:, 0], lengths),
+        "truncated": last & np.repeat(flags[:, 1], lengths), "reset_seed": np.repeat(seeds, lengths),
+        "act_rows": np.concatenate(act_rows) if act_rows else np.zeros(0, np.int64),
+        "act_data": np.concatenate(act_data) if act_data else np.zeros((0, m)), "seeds": seeds, "flags": flags,
+        "last_rows": first + lengths - 1,
+    }
 
 
 def write_demonstrations(
@@ -356,33 +450,45 @@ def write_demonstrations(
     """Write ``demos`` in the expert's recording layout; returns the bag directory.
 
     Episode i (states ``(T+1, d)``, actions ``(T, m)``) becomes EnvStates of steps 0..T, step t carrying
-    ``actions[t-1]``/``rewards[t-1]`` (NaN rewards when unknown), Actions for steps 0..T-1, and one
-    EpisodeSummary. Message times advance by ``step_ns`` per step from ``start_ns``.
+    ``actions[t-1]``/``rewards[t-1]`` (NaN rewards when unknown), one Action per action (with one action
+    per state, the final state's action exists only on /sim/action), and one EpisodeSummary. Message
+    times advance by ``step_ns`` (>= 4) per step from ``start_ns``; actions follow their state by
+    ``step_ns / 2``, summaries the final state by ``3 step_ns / 4``.
     """
+    if step_ns < 4:
+        raise BagError(f"step_ns must be >= 4 ns, got {step_ns}")
     data = {"env_id": env_id, "state_names": json.dumps(list(demos.state_names)), **dict(custom_data or {})}
+    cols = _episode_columns(demos, start_ns, step_ns)
+    observation = demos.all_states()
+    blobs: list[memoryview | bytes] = [b""] * cols["n"]
+    for has in (False, True):  # two fixed layouts: without and with an action
+        rows = np.flatnonzero(cols["has_action"] == has)
+        if len(rows):
+            encoded = encode_env_states(
+                stamp_ns=cols["stamp_ns"][rows], env_id=env_id.encode(), episode=cols["episode"][rows],
+                step=cols["step"][rows], observation=observation[rows],
+                action=cols["action"][rows] if has else np.zeros((len(rows), 0)), reward=cols["reward"][rows],
+                reset_seed=cols["reset_seed"][rows], terminated=cols["terminated"][rows],
+                truncated=cols["truncated"][rows])
+            for row, blob in zip(rows.tolist(), encoded, strict=True):
+                blobs[row] = blob
+    act_rows = cols["act_rows"]
+    act_times = cols["stamp_ns"][act_rows] + step_ns // 2
+    actions = encode_actions(stamp_ns=act_times, episode=cols["episode"][act_rows], step=cols["step"][act_rows],
+                             data=cols["act_data"])
     path = Path(path)
     with BagWriter(path, custom_data=data) as writer:
         recorder = EnvStateRecorder(writer, env_id=env_id)
-        t = start_ns
-        for index, episode in enumerate(demos.episodes):
-            seed = int(episode.metadata.get("reset_seed", -1))
-            states = episode.states.tolist()
-            n_steps = len(states) - 1
-            actions = episode.actions.tolist() if episode.actions is not None else None
-            # With one action per state, the final state's action exists only on /sim/action.
-            rewards = episode.rewards.tolist() if episode.rewards is not None else [float("nan")] * n_steps
-            for step, observation in enumerate(states):
-                last = step == n_steps
-                recorder.state(
-                    t, episode=index, step=step, observation=observation,
-                    action=actions[step - 1] if actions is not None and step > 0 else (),
-                    reward=rewards[step - 1] if step > 0 else 0.0, reset_seed=seed,
-                    terminated=episode.terminated and last, truncated=episode.truncated and last,
-                )
-                if actions is not None and step < len(actions):
-                    recorder.action(t + step_ns // 2, episode=index, step=step, data=actions[step])
-                t += step_ns
-            true_return = float(np.sum(rewards)) if episode.rewards is not None else float("nan")
-            recorder.episode_end(t - step_ns + 1, episode=index, length=n_steps, true_return=true_return,
-                                 reset_seed=seed, terminated=episode.terminated, truncated=episode.truncated)
+        state_topic, action_topic, episode_topic = recorder.topics
+        summary_times = cols["stamp_ns"][cols["last_rows"]] + 3 * step_ns // 4
+        summaries = [recorder.summary_cdr(int(summary_times[i]), episode=i, length=e.length - 1,
+                                          true_return=e.true_return, reset_seed=int(cols["seeds"][i]),
+                                          terminated=e.terminated, truncated=e.truncated)
+                     for i, e in enumerate(demos.episodes)]
+        times = np.concatenate([cols["stamp_ns"], act_times, summary_times])
+        topics = [state_topic] * len(blobs) + [action_topic] * len(actions) + [episode_topic] * len(summaries)
+        payloads = blobs + actions + summaries
+        order = np.argsort(times, kind="stable").tolist()
+        times_list = times.tolist()
+        writer.write_many((topics[i], payloads[i], times_list[i]) for i in order)
     return path

@@ -1,0 +1,88 @@
+"""Bag speed and size: write/read throughput of EnvState recordings and MB per 100k steps.
+
+Prints ``name=value`` lines. Demonstrations come from the cached CartPole-v1 expert when it exists
+(``.cache/experts/``; ``--source expert`` trains it if missing), otherwise from a seeded random policy.
+Usage: ``.venv/bin/python benchmarks/bench_bags.py [--steps 100000] [--source auto|expert|random]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.writer import write_demonstrations
+from feature4irl_ros.core.demos import Demonstrations
+
+ENV_ID = "CartPole-v1"
+
+
+def demonstrations(source: str, steps: int, seed: int) -> tuple[Demonstrations, str]:
+    import torch
+
+    torch.set_num_threads(1)
+    from feature4irl_ros.core.experts import DEFAULT_CACHE, cached_expert, rollout_demonstrations
+
+    have_expert = (DEFAULT_CACHE / f"{ENV_ID}-seed{seed}" / "policy.zip").is_file()
+    if source == "expert" or (source == "auto" and have_expert):
+        policy = cached_expert(ENV_ID, seed=seed)
+        label = "expert"
+    else:
+        rng = np.random.default_rng(seed)
+        policy = lambda obs: rng.integers(0, 2, size=len(obs))  # noqa: E731
+        label = "random"
+    probe = rollout_demonstrations(policy, ENV_ID, n_episodes=4, seed=seed)
+    n_episodes = int(np.ceil(steps / (probe.total_states / len(probe)) * 1.05))
+    demos = rollout_demonstrations(policy, ENV_ID, n_episodes=n_episodes, seed=seed)
+    while demos.total_states < steps:  # top up with further reset seeds
+        demos = demos.combine(rollout_demonstrations(policy, ENV_ID, n_episodes=max(1, n_episodes // 20),
+                                                     seed=seed + len(demos)))
+    return demos, label
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--steps", type=int, default=100_000)
+    parser.add_argument("--source", choices=["auto", "expert", "random"], default="auto")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+
+    demos, label = demonstrations(args.source, args.steps, args.seed)
+    n_states = demos.total_states
+    n_messages = n_states + sum(len(e.actions) for e in demos if e.actions is not None) + len(demos)
+    workdir = Path(tempfile.mkdtemp(prefix="bench_bags_"))
+    try:
+        write_s = []
+        for r in range(args.repeats):
+            start = time.perf_counter()
+            bag = write_demonstrations(workdir / f"bag{r}", demos, env_id=ENV_ID)
+            write_s.append(time.perf_counter() - start)
+        size = sum(f.stat().st_size for f in bag.iterdir())
+        read_s = []
+        for _ in range(args.repeats + 1):
+            start = time.perf_counter()
+            back = read_demonstrations(bag)
+            read_s.append(time.perf_counter() - start)
+        assert back.total_states == n_states
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    print(f"source={label}")
+    print(f"seed={args.seed}")
+    print(f"episodes={len(demos)}")
+    print(f"steps={n_states}")
+    print(f"messages={n_messages}")
+    print(f"write_msgs_per_s={n_messages / min(write_s):.0f}")
+    print(f"read_msgs_per_s={n_states / min(read_s[1:]):.0f}")
+    print(f"read_cold_s={read_s[0]:.3f}")
+    print(f"bag_mb={size / 1e6:.3f}")
+    print(f"mb_per_100k_steps={size / 1e6 * 100_000 / n_states:.3f}")
+
+
+if __name__ == "__main__":
+    main()
