@@ -130,8 +130,8 @@ def test_planted_features_come_out_on_top() -> None:
 
 def test_variable_lengths_need_per_step_means() -> None:
     demos = planted_demos(n=80, lengths=(20, 400), seed=4)
-    by_mean = rank_candidates(demos, aggregate="mean")
-    by_sum = rank_candidates(demos, aggregate="sum")
+    by_mean = rank_candidates(demos, aggregate="mean", n_reference=500)
+    by_sum = rank_candidates(demos, aggregate="sum", n_reference=500)
     names = by_mean.basis.names()
     assert {names[i] for i in by_mean.ranking.order[:2]} == PLANTED
     # Summed over time both sides scale with T: the ranking follows length, not the planted features.
@@ -235,3 +235,14 @@ def test_labels_are_per_step_means_of_log_density() -> None:
     np.testing.assert_allclose(labels.labels, [p.mean() for p in per_episode], rtol=1e-12)
     summed = trajectory_labels(demos, n_reference=None, max_scored_states=None, bandwidth=0.5, aggregate="sum")
     np.testing.assert_allclose(summed.labels, [p.sum() for p in per_episode], rtol=1e-10)
+
+
+def test_kde_threads_do_not_change_results(monkeypatch: pytest.MonkeyPatch) -> None:
+    import feature4irl_ros.core.density as density
+
+    demos = planted_demos(n=20, lengths=(200, 300))
+    monkeypatch.setattr(density, "_CHUNK_ELEMENTS", 50_000)  # many chunks
+    monkeypatch.setattr(density, "_WORKERS", 1)
+    single = trajectory_labels(demos, n_reference=500).labels
+    monkeypatch.setattr(density, "_WORKERS", 2)
+    np.testing.assert_array_equal(trajectory_labels(demos, n_reference=500).labels, single)

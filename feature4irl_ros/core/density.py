@@ -14,6 +14,8 @@ std over all demonstration states), so one bandwidth fits every task.
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,7 +26,8 @@ from feature4irl_ros.core.demos import Demonstrations
 FloatArray = NDArray[np.float64]
 BANDWIDTH_RULES = ("scott", "silverman")
 AGGREGATES = ("mean", "sum")
-_CHUNK_ELEMENTS = 2_000_000  # kernel-matrix entries per chunk: 8 MB float32, bounded memory
+_CHUNK_ELEMENTS = 1_000_000  # kernel-matrix entries per chunk: 4 MB float32 per thread, bounded memory
+_WORKERS = min(2, os.cpu_count() or 1)
 
 
 class DensityError(ValueError):
@@ -102,13 +105,25 @@ class GaussianKDE:
         log_norm = -math.log(m) - 0.5 * d * math.log(2.0 * math.pi * h**2)
         out = np.empty(x.shape[0], dtype=np.float64)
         step = max(1, _CHUNK_ELEMENTS // m)
-        for start in range(0, x.shape[0], step):
+
+        def chunk(start: int) -> None:
             block = left[start : start + step] @ right
             peak = block.max(axis=1, keepdims=True)
             block -= peak
             np.exp(block, out=block)
             total = block.sum(axis=1, dtype=np.float64)
             out[start : start + step] = np.log(total) + peak[:, 0]
+
+        # numpy releases the GIL in GEMM/exp/sum, so threads scale; chunks are fixed, so results do not
+        # depend on the thread count.
+        starts = range(0, x.shape[0], step)
+        workers = min(_WORKERS, len(starts))
+        if workers <= 1:
+            for start in starts:
+                chunk(start)
+        else:
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                list(pool.map(chunk, starts))
         return out + row_term + log_norm
 
 
