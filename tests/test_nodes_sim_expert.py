@@ -324,6 +324,7 @@ def test_parameters_set_at_run_time_are_validated(tmp_path: Path, rclpy_context:
     assert rc == 0, log.read_text()
 
 
+@pytest.mark.slow
 def test_learned_reward_follows_feature_set_and_weights(tmp_path: Path, rclpy_context: Any) -> None:
     from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
     from feature4irl_msgs.msg import RewardWeights

@@ -127,14 +127,14 @@ class ExpertNode(Node):
 
     def __init__(self, stop: StopFlag | None = None) -> None:
         super().__init__("expert")
-        import torch
-
-        torch.set_num_threads(1)
         self.stop = stop or StopFlag()
         self.params = declare_validated(
             self, PARAMS, read_only=("policy", "algo", "bag_path", "deterministic", "policy_sha256", "vecnormalize",
                                      "seed"))
         p = self.params
+        import torch  # after the parameter checks: bad input fails without the slow import
+
+        torch.set_num_threads(1)
         self.get_logger().info(f"loading policy {p['policy']} (SB3 zips contain pickles: only files you trust)")
         self.policy = load_policy(p["policy"], algo=p["algo"], sha256=p["policy_sha256"],
                                   vecnormalize=p["vecnormalize"])
@@ -155,7 +155,7 @@ class ExpertNode(Node):
         self.writer: Any = None
         self.exit_code = 0
         self._last_key: tuple[int, int] | None = None
-        self._last_action = b""
+        self._answered: tuple[tuple[int, int] | None, bytes] = (None, b"")  # last (episode, step) and its Action
         self._recording: int | None = None  # episode being recorded
         self._recorded: set[int] = set()  # episodes whose step 0 was recorded
         self._complete: list[int] = []  # recorded episodes that reached a terminal state
@@ -176,8 +176,8 @@ class ExpertNode(Node):
         key = (msg.episode, msg.step)
         last = self._last_key
         if last is not None and key <= last:
-            if key == last and self._last_action:
-                self.action_pub.publish(self._last_action)  # re-sent state: our answer may have been missed
+            if key == self._answered[0]:
+                self.action_pub.publish(self._answered[1])  # re-sent state: our answer may have been missed
             return
         if last is None and not self._accept_task(msg):
             return
@@ -211,7 +211,7 @@ class ExpertNode(Node):
         data = [float(action[0])] if self._discrete else np.asarray(action[0], dtype=np.float64).ravel().tolist()
         cdr = encode_action(stamp_ns=now, episode=msg.episode, step=msg.step, data=data)
         self.action_pub.publish(cdr)
-        self._last_action = cdr
+        self._answered = (key, cdr)
         self.actions_sent += 1
         if recording:
             self.writer.write_cdr(ACTION_TOPIC, cdr, now)
