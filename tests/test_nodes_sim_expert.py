@@ -200,6 +200,7 @@ def test_lockstep_1000_steps_counts_agree_and_match_in_process_rollout(
     assert steps >= 1000, f"only {steps} steps: raise the number of episodes"
     # one action -> one step: simulator steps == actions the expert sent == actions and transitions recorded
     assert sim_steps == sent == steps
+    assert _number(sim_log, r"(\d+) rejected actions") == 0, sim_log.read_text()
     assert counts == {"/sim/state": steps + episodes, "/sim/action": steps, "/demo/episode": episodes}
     # every recorded state crossed DDS to the test node too, each step exactly once in the bag
     seen = {(s.episode, s.step) for s in graph.states}
