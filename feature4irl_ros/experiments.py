@@ -55,7 +55,7 @@ def grid_budget(env_id: str, *, quick: bool) -> tuple[int, int]:
 
 def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
               retrain: str = "warm") -> list[RunSpec]:
-    specs = []
+    specs: list[RunSpec] = []
     for env_id in tasks:
         epochs, steps = grid_budget(env_id, quick=quick)
         specs.extend(RunSpec(env_id, method, seed, epochs, steps, retrain) for method in methods for seed in seeds)

@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 import rclpy
+from feature4irl_msgs.msg import EnvState
+from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from feature4irl_msgs.msg import EnvState
-from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from feature4irl_ros.nodes.params import ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import LATCHED_QOS, STATE_QOS
 
