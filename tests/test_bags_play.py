@@ -15,7 +15,7 @@ from feature4irl_ros.cli import main
 
 REPO = Path(__file__).resolve().parent.parent
 FIXTURE = REPO / "tests" / "data" / "fixture_bag"
-RECORDED_S = 2.3  # duration of the fixture bag
+RECORDED_S = 2.3375  # duration of the fixture bag (s)
 
 # Subscribes RELIABLE + KEEP_ALL to {topic: [type, count]} and prints what arrived, in order, as JSON.
 SUBSCRIBER = """

@@ -8,10 +8,10 @@ rosbag2_bagfile_information:
     seed: '0'
     state_names: '["x", "x_dot", "theta", "theta_dot"]'
   duration:
-    nanoseconds: 2300000001
+    nanoseconds: 2337500000
   files:
   - duration:
-      nanoseconds: 2300000001
+      nanoseconds: 2337500000
     message_count: 94
     path: fixture_bag.mcap
     starting_time:
