@@ -108,3 +108,36 @@ def test_bag_info_json_and_text(capsys) -> None:  # type: ignore[no-untyped-def]
     assert "status:       complete" in text and "/sim/state" in text and "12 / 14.6667 / 18" in text
     assert main(["bag", "info", "/no/such/bag"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_play_loop_in_process_repeats_the_bag(rclpy_context) -> None:  # type: ignore[no-untyped-def]
+    import threading
+
+    import rclpy
+    from feature4irl_msgs.msg import EpisodeSummary
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    from feature4irl_ros.bags.play import play_bag
+
+    node = rclpy.create_node("loop_listener", context=rclpy_context)
+    got: list[int] = []
+    qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1, reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(EpisodeSummary, "/loop/episode", lambda m: got.append(m.episode), qos)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    try:
+        stats = play_bag(FIXTURE, rate=0, loop=True, max_loops=2, topics=["/demo/episode"],
+                         remap={"/demo/episode": "/loop/episode"}, wait_subscribers=1, context=rclpy_context,
+                         log=lambda _: None)
+        for _ in range(100):
+            if len(got) >= 6:
+                break
+            threading.Event().wait(0.05)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+    assert stats.loops == 2 and stats.published == 6 and stats.counts == {"/loop/episode": 6}
+    assert got == [0, 1, 2, 0, 1, 2]
