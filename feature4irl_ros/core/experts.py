@@ -115,13 +115,15 @@ class ExpertPolicy:
         if rms_path.is_file():
             with open(rms_path, "rb") as handle:
                 stats = pickle.load(handle)
-            obs_rms = _RunningStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
+            obs_rms = ObsStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
             clip = float(stats.get("clip_obs", 10.0))
         return cls(model, obs_rms, clip)
 
 
 @dataclass
-class _RunningStats:
+class ObsStats:
+    """Frozen observation-normalisation statistics: ``mean`` and ``var`` of shape ``(d,)``."""
+
     mean: NDArray[np.float64]
     var: NDArray[np.float64]
 

@@ -79,7 +79,7 @@ PARAMS = (
 
 def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
     """``ExpertPolicy`` from explicit paths; ``vecnormalize`` overrides the statistics beside the zip."""
-    from feature4irl_ros.core.experts import ExpertPolicy, _RunningStats
+    from feature4irl_ros.core.experts import ExpertPolicy, ObsStats
 
     policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
     if vecnormalize:
@@ -89,7 +89,7 @@ def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
         if rms is not None and not isinstance(rms, dict):  # a pickled VecNormalize
             policy.obs_rms, policy.clip_obs, policy.epsilon = rms, float(stats.clip_obs), float(stats.epsilon)
         elif isinstance(stats, dict) and {"mean", "var"} <= set(stats):
-            policy.obs_rms = _RunningStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
+            policy.obs_rms = ObsStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
             policy.clip_obs = float(stats.get("clip_obs", policy.clip_obs))
         else:
             raise ExpertError(f"vecnormalize file '{vecnormalize}' holds neither a VecNormalize nor a "
