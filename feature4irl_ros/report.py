@@ -18,11 +18,15 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     from feature4irl_ros.core.experts import ExpertPolicy
 
     demos = read_demonstrations(bag)
-    checkpoint = RunDirectory(irl_dir).load()
+    run = RunDirectory(irl_dir)
+    history = run.load().state.get("history", [])
+    # The policy MaxEntIRL returns by default (final_policy="best_gap"): the epoch whose rollouts
+    # matched the expert's feature expectations best. No true reward is used to pick it.
+    best_epoch = int(min(history, key=lambda h: h["gap_norm"])["epoch"]) if history else None
+    checkpoint = run.load(best_epoch)
     model = ExpertPolicy.load(checkpoint.policy_path).model
     result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
     distance = wasserstein_2d(demos.all_states(), episodes.all_states())
-    history = checkpoint.state.get("history", [])
     summary: dict[str, Any] = {
         "features": [{"name": n, "score": s} for n, s in zip(feature_set.names, feature_set.selected_scores,
                                                               strict=True)],
@@ -34,7 +38,8 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
         "learned_return_std": result.std,
         "test_seeds": list(result.seeds),
         "wasserstein_2d": distance,
-        "epochs_done": checkpoint.epoch,
+        "epochs_done": len(history),
+        "policy_epoch": checkpoint.epoch,
         "epoch_returns": [_epoch_return(h) for h in history],
     }
     plot_feature_scores(feature_set, run_dir / "feature_scores.png")
