@@ -23,6 +23,9 @@ from feature4irl_ros.core.tasks import task_settings
 from feature4irl_ros.recording import PipelineError, Stage, private_ros_env, record_demonstrations, venv_bin
 
 REPO = Path(__file__).resolve().parents[1]
+# Used where the task table has no "pipeline" entry for the task.
+PIPELINE_DEFAULTS = {"episodes": 50, "epochs": 10, "timesteps_per_epoch": 10000, "stop_rel_gap": 0.0,
+                     "max_irl_s": 0.0}
 SHIPPED_EXPERTS = REPO / "bags" / "experts"
 
 
@@ -87,7 +90,7 @@ class _Progress:
             print(f"[irl] epoch {msg.epoch}/{msg.num_epochs}  true return {msg.true_return_mean:8.1f} "
                   f"± {msg.true_return_std:6.1f}  learned {msg.learned_return_mean:9.2f}  "
                   f"gap {msg.gap_norm:9.3f}  steps {msg.env_steps}  {msg.wall_s:6.1f} s", flush=True)
-        elif msg.phase != self._last_phase:
+        elif msg.phase != self._last_phase and msg.phase not in ("training", "rollouts", "update"):
             print(f"[irl] {msg.phase} (epoch {msg.epoch})", flush=True)
         self._last_phase = msg.phase
 
@@ -101,7 +104,7 @@ class _Progress:
 
 
 def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: int, timesteps_per_epoch: int,
-                 k: int, progress: bool = True) -> dict[str, Any]:
+                 k: int, stop_rel_gap: float = 0.0, max_wall_s: float = 0.0, progress: bool = True) -> dict[str, Any]:
     """Runs the four stages; returns the summary (also written to ``out/summary.json``)."""
     out.mkdir(parents=True, exist_ok=True)
     logs = out / "logs"
@@ -148,7 +151,9 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
         print(f"[pipeline] 3/4 MaxEnt IRL: {epochs} epochs x {timesteps_per_epoch} steps", flush=True)
         irl = Stage("irl", [venv_bin("irl"), "--ros-args", "-p", f"bags:=['{bag}']", "-p", f"run_dir:={irl_dir}",
                             "-p", f"epochs:={epochs}", "-p", f"timesteps_per_epoch:={timesteps_per_epoch}",
-                            "-p", f"seed:={seed}", "-p", "exit_when_done:=true"], env=env, log_dir=logs)
+                            "-p", f"seed:={seed}", "-p", f"stop_rel_gap:={float(stop_rel_gap)}",
+                            "-p", f"max_wall_s:={float(max_wall_s)}", "-p", "exit_when_done:=true"],
+                   env=env, log_dir=logs)
         try:
             irl.check(irl.wait(timeout=3600))
         finally:
@@ -181,18 +186,24 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--epochs", type=int, default=None, help="IRL epochs")
     parser.add_argument("--timesteps-per-epoch", type=int, default=None)
     parser.add_argument("--k", type=int, default=0, help="features to select (0 = automatic)")
+    parser.add_argument("--stop-rel-gap", type=float, default=None,
+                        help="stop IRL once ‖gap‖/‖μ_e‖ stays below this for 3 epochs (0 = off)")
+    parser.add_argument("--max-irl-s", type=float, default=None, help="IRL wall-time budget in seconds (0 = none)")
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
-    defaults = task_settings(args.env).get("pipeline", {})
+    defaults = {**PIPELINE_DEFAULTS, **task_settings(args.env).get("pipeline", {})}
+
+    def pick(name: str) -> Any:
+        value = getattr(args, name)
+        return defaults[name] if value is None else value
+
     out = args.out or REPO / "runs" / f"{args.env}-{time.strftime('%Y%m%d-%H%M%S')}"
     try:
-        summary = run_pipeline(env_id=args.env, out=out, seed=args.seed,
-                               episodes=args.episodes or int(defaults.get("episodes", 50)),
-                               epochs=args.epochs or int(defaults.get("epochs", 10)),
-                               timesteps_per_epoch=args.timesteps_per_epoch
-                               or int(defaults.get("timesteps_per_epoch", 10000)), k=args.k)
+        summary = run_pipeline(env_id=args.env, out=out, seed=args.seed, episodes=int(pick("episodes")),
+                               epochs=int(pick("epochs")), timesteps_per_epoch=int(pick("timesteps_per_epoch")),
+                               k=args.k, stop_rel_gap=float(pick("stop_rel_gap")), max_wall_s=float(pick("max_irl_s")))
     except PipelineError as error:
         print(f"[pipeline] FAILED: {error}", file=sys.stderr)
         return 1

@@ -36,6 +36,10 @@ PARAMS = (
               choices=("warm", "fresh")),
     ParamSpec("learning_rate", 0.0, "θ learning rate α (0 = task table)", minimum=0.0),
     ParamSpec("learning_decay", 0.0, "α decay per epoch (0 = task table)", minimum=0.0, maximum=1.0),
+    ParamSpec("stop_rel_gap", 0.0, "stop once ‖μ_e − μ_a‖/‖μ_e‖ stays below this for 3 epochs (0 = off)",
+              minimum=0.0),
+    ParamSpec("max_wall_s", 0.0, "start no epoch that would end after this many seconds (0 = no limit)",
+              minimum=0.0),
     ParamSpec("run_dir", "", "checkpoint folder ('' = runs/irl-<time>)"),
     ParamSpec("resume", True, "resume from run_dir's last complete epoch when it has one"),
     ParamSpec("exit_when_done", False, "exit (code 0) after the last epoch instead of spinning on"),
@@ -111,7 +115,7 @@ class IrlNode(Node):
         self._publish_status("loading", 0)
         demos = read_demonstrations(self._bags, state_topic=p["state_topic"] or None)
         irl_overrides: dict[str, Any] = {"num_rollouts": p["num_rollouts"]}
-        for name in ("epochs", "learning_rate", "learning_decay"):
+        for name in ("epochs", "learning_rate", "learning_decay", "stop_rel_gap", "max_wall_s"):
             if p[name]:
                 irl_overrides[name] = p[name]
         learner_overrides: dict[str, Any] = {"retrain": p["retrain"]}
