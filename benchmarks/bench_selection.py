@@ -35,16 +35,31 @@ def emit(name: str, value: Any) -> None:
     print(f"{name}={value}", flush=True)
 
 
-def cartpole(seed: int) -> Demonstrations:
-    from feature4irl_ros.core.experts import cached_expert, rollout_demonstrations
+SHIPPED = Path(__file__).resolve().parents[1] / "bags" / "experts"
 
-    return rollout_demonstrations(cached_expert("CartPole-v1", seed=0), "CartPole-v1", n_episodes=200, seed=seed)
+
+def expert(env_id: str) -> Any:
+    """The cached expert, else the shipped ``bags/experts/<env>/policy.zip``, else train one (slow)."""
+    from feature4irl_ros.core.experts import DEFAULT_CACHE, ExpertPolicy, cached_expert
+    from feature4irl_ros.core.tasks import task_settings
+
+    shipped = SHIPPED / env_id / "policy.zip"
+    if not (DEFAULT_CACHE / f"{env_id}-seed0" / "policy.zip").is_file() and shipped.is_file():
+        emit(f"{env_id}_expert", shipped)
+        return ExpertPolicy.load(shipped, algo=task_settings(env_id)["expert"]["algo"])
+    return cached_expert(env_id, seed=0)
+
+
+def cartpole(seed: int) -> Demonstrations:
+    from feature4irl_ros.core.experts import rollout_demonstrations
+
+    return rollout_demonstrations(expert("CartPole-v1"), "CartPole-v1", n_episodes=200, seed=seed)
 
 
 def acrobot(seed: int) -> Demonstrations:
-    from feature4irl_ros.core.experts import cached_expert, rollout_demonstrations
+    from feature4irl_ros.core.experts import rollout_demonstrations
 
-    return rollout_demonstrations(cached_expert("Acrobot-v1", seed=0), "Acrobot-v1", n_episodes=100, seed=seed)
+    return rollout_demonstrations(expert("Acrobot-v1"), "Acrobot-v1", n_episodes=100, seed=seed)
 
 
 def acrobot_random(seed: int) -> Demonstrations:
