@@ -1,0 +1,68 @@
+"""Integrity of the shipped experts and demonstration bags (bags/manifest.json is the reference)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from feature4irl_ros.core.experts import sha256_of
+from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.shipping import BAGS, SHIPPED, bag_checksums
+
+MANIFEST = json.loads((BAGS / "manifest.json").read_text()) if (BAGS / "manifest.json").exists() else {}
+
+
+def test_every_task_of_table_one_is_shipped() -> None:
+    assert sorted(MANIFEST) == sorted(SHIPPED)
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED))
+def test_shipped_bag_matches_manifest(env_id: str) -> None:
+    from feature4irl_ros.bags.reader import read_demonstrations
+
+    entry = MANIFEST[env_id]
+    bag = BAGS / env_id
+    assert bag_checksums(bag) == entry["sha256"], f"{bag} changed since bags/manifest.json was written"
+    assert entry["bytes"] <= 10_000_000
+    demos = read_demonstrations(bag)
+    assert len(demos) == SHIPPED[env_id] == entry["episodes"]
+    states = demos.all_states()
+    env = make_env(env_id)
+    try:
+        assert states.shape[1] == env.observation_space.shape[0]
+    finally:
+        env.close()
+    assert np.all(np.isfinite(states))
+    assert int((demos.lengths - 1).sum()) == entry["steps"]
+    returns = demos.true_returns()
+    assert returns.min() == pytest.approx(entry["return_min"]) and returns.max() == pytest.approx(entry["return_max"])
+    # initial states are random: the recorded reset seeds are distinct
+    assert len({ep.metadata.get("reset_seed") for ep in demos}) == len(demos)
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED))
+def test_shipped_expert_meets_its_benchmark_and_checksum(env_id: str) -> None:
+    stats = json.loads((BAGS / "experts" / env_id / "stats.json").read_text())
+    threshold = task_settings(env_id)["expert"]["benchmark_min_mean"]
+    assert stats["eval_episodes"] == 100 and stats["mean_return"] >= threshold
+    for name, digest in stats["sha256"].items():
+        assert sha256_of(Path(BAGS / "experts" / env_id / name)) == digest
+    assert MANIFEST[env_id]["expert_sha256"] == stats["sha256"]["policy.zip"]
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED))
+def test_bag_info_prints_the_manifest_counts(env_id: str) -> None:
+    import subprocess
+    import sys
+
+    cli = Path(sys.executable).parent / "feature4irl"
+    out = subprocess.run([str(cli), "bag", "info", "--json", str(BAGS / env_id)], capture_output=True, text=True,
+                         timeout=120, check=True).stdout
+    episodes = json.loads(out)["episodes"]
+    entry = MANIFEST[env_id]
+    assert episodes["count"] == entry["episodes"]
+    assert sum(episodes["lengths"]) == entry["steps"]
+    assert episodes["return_stats"]["mean"] == pytest.approx(entry["return_mean"])
