@@ -80,7 +80,8 @@ def record_demonstrations(*, env_id: str, policy: Path, policy_sha256: str, epis
                           timeout_s: float = 3600.0) -> None:
     """Starts simulator and expert as separate processes; returns once the expert finalised ``bag``."""
     env = env or private_ros_env()
-    log_dir = log_dir or bag.parent / f"{bag.name}-logs"
+    # Logs stay out of the bag's folder (bags/ is shipped): build/ is gitignored.
+    log_dir = log_dir or Path(__file__).resolve().parents[1] / "build" / "logs" / f"record-{bag.name}"
     log_dir.mkdir(parents=True, exist_ok=True)
     simulator = Stage("simulator", [venv_bin("simulator"), "--ros-args", "-p", f"env_id:={env_id}",
                                     "-p", f"seed:={seed}"], env=env, log_dir=log_dir)

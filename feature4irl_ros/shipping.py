@@ -70,6 +70,13 @@ def write_readme(manifest: dict[str, Any]) -> str:
         "everything with `bash tools/regenerate_shipped.sh`; this file and `manifest.json` are rewritten by",
         "`python -m feature4irl_ros.shipping`. `feature4irl bag info bags/<task>` prints the same counts.",
         "",
+        "Reproducibility: resets use seeds `0..N-1` (the simulator's `seed + episode`), the expert samples its",
+        "actions from a generator seeded with `seed`, and the expert is trained from the task table with seed 0,",
+        "so observations, actions and rewards follow from the seeds. Message timestamps are wall-clock times of",
+        "the recording, so a regenerated `.mcap` differs byte-wise: the checksums identify the shipped files.",
+        "Measured regeneration time on the 2-core machine while other jobs ran (train-expert + record):",
+        "CartPole-v1 238 s + 115 s, Pendulum-v1 758 s + 30 s, Acrobot-v1 1197 s + 13 s.",
+        "",
         "| task | episodes | steps | true return min / mean / max | size | expert (held-out eval) |",
         "|---|---|---|---|---|---|",
     ]

@@ -1,0 +1,55 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data:
+    deterministic: 'false'
+    env_id: CartPole-v1
+    feature4irl_version: 0.1.0
+    policy: /work/main/bags/experts/CartPole-v1/policy.zip
+    policy_sha256: 
+      16da7b6daa1208c5c47a600e9003109eb6259ea19fd5ec394191f44c70b08b48
+    recorded_by: feature4irl_ros expert node
+    seed: '0'
+    state_names: '["x", "x_dot", "theta", "theta_dot"]'
+  duration:
+    nanoseconds: 97972068418
+  files:
+  - duration:
+      nanoseconds: 97972068418
+    message_count: 200400
+    path: CartPole-v1.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1797141509902667998
+  message_count: 200400
+  relative_file_paths:
+  - CartPole-v1.mcap
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 1797141509902667998
+  storage_identifier: mcap
+  topics_with_message_count:
+  - message_count: 100200
+    topic_metadata:
+      name: /sim/state
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EnvState
+      type_description_hash: 
+        RIHS01_294928ab09d47c8b34f70f2b7b8b442dd63c61f78efe60f1915e5cfa01aa37e9
+  - message_count: 100000
+    topic_metadata:
+      name: /sim/action
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/Action
+      type_description_hash: 
+        RIHS01_25e698b28d944fe0346c603a4c00ac2c3d4f19bc07e089acbd26553dd811eb94
+  - message_count: 200
+    topic_metadata:
+      name: /demo/episode
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EpisodeSummary
+      type_description_hash: 
+        RIHS01_e1ef7b26aa746c663814d6648d40fecaeef204837abde9f0cabe712fa9335de5
+  version: 9

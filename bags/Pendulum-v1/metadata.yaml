@@ -1,0 +1,55 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data:
+    deterministic: 'false'
+    env_id: Pendulum-v1
+    feature4irl_version: 0.1.0
+    policy: /work/main/bags/experts/Pendulum-v1/policy.zip
+    policy_sha256: 
+      e5bb1583779b50a556c626247b15d0f6d2013499bae718c30ee06b3e367f3e41
+    recorded_by: feature4irl_ros expert node
+    seed: '0'
+    state_names: '["cos_theta", "sin_theta", "theta_dot"]'
+  duration:
+    nanoseconds: 21464268224
+  files:
+  - duration:
+      nanoseconds: 21464268224
+    message_count: 80400
+    path: Pendulum-v1.mcap
+    starting_time:
+      nanoseconds_since_epoch: 1797141616112457023
+  message_count: 80400
+  relative_file_paths:
+  - Pendulum-v1.mcap
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 1797141616112457023
+  storage_identifier: mcap
+  topics_with_message_count:
+  - message_count: 40200
+    topic_metadata:
+      name: /sim/state
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EnvState
+      type_description_hash: 
+        RIHS01_294928ab09d47c8b34f70f2b7b8b442dd63c61f78efe60f1915e5cfa01aa37e9
+  - message_count: 40000
+    topic_metadata:
+      name: /sim/action
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/Action
+      type_description_hash: 
+        RIHS01_25e698b28d944fe0346c603a4c00ac2c3d4f19bc07e089acbd26553dd811eb94
+  - message_count: 200
+    topic_metadata:
+      name: /demo/episode
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EpisodeSummary
+      type_description_hash: 
+        RIHS01_e1ef7b26aa746c663814d6648d40fecaeef204837abde9f0cabe712fa9335de5
+  version: 9
