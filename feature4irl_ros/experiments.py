@@ -40,25 +40,29 @@ class RunSpec:
     timesteps_per_epoch: int
     retrain: str = "warm"
     num_rollouts: int = 20
+    stop_rel_gap: float | None = None
+    max_wall_s: float | None = None
 
     @property
     def name(self) -> str:
         return f"{self.env_id}-{self.method}-seed{self.seed}"
 
 
-def grid_budget(env_id: str, *, quick: bool) -> tuple[int, int]:
-    """(epochs, timesteps per epoch) of the task's ``experiments`` entry (quick or full)."""
+def grid_budget(env_id: str, *, quick: bool) -> dict[str, Any]:
+    """Budget of the task's ``experiments`` entry (quick or full): epochs, timesteps per epoch, stop rules."""
     settings = task_settings(env_id).get("experiments", {})
     entry = settings.get("quick" if quick else "full", {})
-    return int(entry.get("epochs", 3 if quick else 15)), int(entry.get("timesteps_per_epoch", 10000))
+    return {"epochs": int(entry.get("epochs", 3 if quick else 15)),
+            "timesteps_per_epoch": int(entry.get("timesteps_per_epoch", 10000)),
+            "stop_rel_gap": entry.get("stop_rel_gap"), "max_wall_s": entry.get("max_wall_s")}
 
 
 def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
               retrain: str = "warm") -> list[RunSpec]:
     specs: list[RunSpec] = []
     for env_id in tasks:
-        epochs, steps = grid_budget(env_id, quick=quick)
-        specs.extend(RunSpec(env_id, method, seed, epochs, steps, retrain) for method in methods for seed in seeds)
+        budget = grid_budget(env_id, quick=quick)
+        specs.extend(RunSpec(env_id, method, seed, retrain=retrain, **budget) for method in methods for seed in seeds)
     return specs
 
 
@@ -87,7 +91,8 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     features = baseline_feature_set(spec.method, spec.env_id, demos=demos, seed=spec.seed)
     irl = MaxEntIRL(spec.env_id, features, demos, seed=spec.seed,
                     irl=IrlConfig.from_task(spec.env_id, epochs=spec.epochs, num_rollouts=spec.num_rollouts,
-                                            eval_episodes=10),
+                                            eval_episodes=10, stop_rel_gap=spec.stop_rel_gap,
+                                            max_wall_s=spec.max_wall_s),
                     learner=LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch,
                                                     retrain=spec.retrain),
                     run_dir=Path(out_dir) / "runs" / spec.name)
