@@ -297,7 +297,11 @@ def _run(args: argparse.Namespace) -> int:
               f"W2d {result['wasserstein_2d']:.3f}  {result['wall_s']:.0f} s", flush=True)
 
     results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report)
-    label = "QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid"
+    budgets = "; ".join(f"{t} {b['epochs']} epochs × {b['timesteps_per_epoch']} steps, stop at rel. gap "
+                        f"{b['stop_rel_gap']}, ≤ {b['max_wall_s']} s" for t in tasks
+                        for b in [grid_budget(t, quick=quick)])
+    label = ("QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid") + \
+        f", seeds {', '.join(map(str, seeds))}, retrain {args.retrain}; budgets per run: {budgets}"
     write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]))
     print((out / "table.md").read_text())
     return 0
