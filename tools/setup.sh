@@ -5,7 +5,15 @@
 # Re-running it is fast: each stage is skipped when its inputs' hash is unchanged.
 set -euo pipefail
 
+# Usage: tools/setup.sh [--extras ray]
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+extras=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --extras) IFS=, read -r -a extras <<<"$2"; shift 2 ;;
+    *) echo "[setup] ERROR: unknown argument '$1' (usage: tools/setup.sh [--extras ray])" >&2; exit 2 ;;
+  esac
+done
 venv="$repo/.venv"
 py="${PYTHON:-python3}"
 log_dir="$repo/build/setup-logs"
@@ -34,10 +42,17 @@ if [[ ! -x "$venv/bin/python" ]]; then
   "$py" -m venv "$venv"
 fi
 vpy="$venv/bin/python"
-req_hash="$(hash_of "$repo/requirements/requirements.txt" "$repo/requirements/constraints.txt")"
+req_files=("$repo/requirements/requirements.txt")
+for extra in "${extras[@]}"; do
+  [[ -f "$repo/requirements/requirements-$extra.txt" ]] || die "unknown extra '$extra': available are ray"
+  req_files+=("$repo/requirements/requirements-$extra.txt")
+done
+req_hash="$(hash_of "${req_files[@]}" "$repo/requirements/constraints.txt")"
 if [[ "$(cat "$venv/.stamp-requirements" 2>/dev/null)" != "$req_hash" ]]; then
   say "installing pinned packages (log: $log_dir/pip.log)"
-  if ! "$vpy" -m pip install --disable-pip-version-check -r "$repo/requirements/requirements.txt" \
+  req_args=()
+  for file in "${req_files[@]}"; do req_args+=(-r "$file"); done
+  if ! "$vpy" -m pip install --disable-pip-version-check "${req_args[@]}" \
       -c "$repo/requirements/constraints.txt" >"$log_dir/pip.log" 2>&1; then
     tail -n 40 "$log_dir/pip.log" >&2
     die "pip install failed (full log: $log_dir/pip.log)"

@@ -3,7 +3,8 @@
 # Extra arguments go to pytest, e.g. `bash tools/test.sh -m "not slow"`.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bash "$repo/tools/setup.sh"
+# The tests also cover the optional Ray backend, so they install that extra.
+bash "$repo/tools/setup.sh" --extras ray
 cd "$repo"
 vbin="$repo/.venv/bin"
 echo "[test] ruff" >&2

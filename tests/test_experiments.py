@@ -1,0 +1,56 @@
+"""The experiment grid: a 2-run grid on the local process pool and on a local Ray instance."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from feature4irl_ros.experiments import RunSpec, markdown_table, run_grid, summarise, write_results
+
+TINY = {"epochs": 1, "timesteps_per_epoch": 256, "num_rollouts": 2}
+
+
+def _two_runs() -> list[RunSpec]:
+    return [RunSpec("CartPole-v1", "linear", 0, **TINY), RunSpec("CartPole-v1", "hand-picked", 0, **TINY)]
+
+
+def _check(results: list[dict], out: Path) -> None:
+    assert sorted(r["method"] for r in results) == ["hand-picked", "linear"]
+    for result in results:
+        assert len(result["test_seeds"]) == 10 and min(result["test_seeds"]) >= 1_000_000
+        assert result["env_steps"] >= 256 and result["demo_episodes"] == 200
+        assert (out / "cells" / f"{result['env_id']}-{result['method']}-seed0.json").is_file()
+    assert [r["features"] for r in results if r["method"] == "linear"] == [["s0", "s1", "s2", "s3"]]
+
+
+@pytest.mark.slow
+def test_local_backend_runs_the_grid_and_writes_results(tmp_path: Path) -> None:
+    results = run_grid(_two_runs(), tmp_path, backend="local", workers=2)
+    _check(results, tmp_path)
+    write_results(results, tmp_path, label="test grid", command="pytest")
+    saved = json.loads((tmp_path / "results.json").read_text())
+    assert saved["summary"]["CartPole-v1"]["linear"]["n"] == 1 and "torch" in saved["versions"]
+    table = (tmp_path / "table.md").read_text()
+    assert "| CartPole-v1 |" in table and "paper 8.4" in table
+    assert (tmp_path / "fig3_returns.png").stat().st_size > 0 and (tmp_path / "fig4_wasserstein.png").is_file()
+    # a second call finds every cell done and recomputes nothing
+    again = run_grid(_two_runs(), tmp_path, backend="local", workers=2)
+    def canonical(rows: list[dict]) -> list[str]:
+        return sorted(json.dumps(r, sort_keys=True) for r in rows)
+
+    assert canonical(again) == canonical(results)
+
+
+@pytest.mark.slow
+def test_ray_backend_runs_the_grid_on_a_local_instance(tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="install the extra: bash tools/setup.sh --extras ray")
+    results = run_grid(_two_runs(), tmp_path, backend="ray")
+    _check(results, tmp_path)
+    assert "CartPole-v1" in markdown_table(summarise(results), label="ray")
+
+
+def test_unknown_backend_is_a_clear_error(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="unknown backend 'dask'"):
+        run_grid(_two_runs(), tmp_path, backend="dask")
