@@ -31,6 +31,9 @@ def main() -> None:
     parser.add_argument("--features", default="proposed", choices=BASELINES)
     parser.add_argument("--demos", type=int, default=None, help="expert episodes (default: task table)")
     parser.add_argument("--expert-seed", type=int, default=0)
+    parser.add_argument("--demos-from", default="shipped", choices=("shipped", "generated"),
+                        help="shipped: bags/<env> (recorded through the ROS graph); generated: roll out the "
+                             "cached expert in-process")
     parser.add_argument("--epochs", type=int, default=None, help="most IRL epochs (default: task table)")
     parser.add_argument("--timesteps", type=int, default=10_000, help="learner env steps per epoch")
     parser.add_argument("--rollouts", type=int, default=20, help="learner episodes per epoch for μ_a")
@@ -48,9 +51,15 @@ def main() -> None:
     n_demos = args.demos or int(settings["irl"].get("num_trajectories", 100))
 
     start = time.perf_counter()
-    expert = cached_expert(args.env, seed=args.expert_seed)
-    demos = collect_episodes(lambda obs: expert.act(obs, deterministic=False), args.env, range(n_demos),
-                             n_parallel=16)
+    shipped = Path(__file__).resolve().parents[1] / "bags" / args.env
+    if args.demos_from == "shipped" and shipped.exists():
+        from feature4irl_ros.bags.reader import read_demonstrations
+
+        demos = read_demonstrations(shipped)
+    else:
+        expert = cached_expert(args.env, seed=args.expert_seed)
+        demos = collect_episodes(lambda obs: expert.act(obs, deterministic=False), args.env, range(n_demos),
+                                 n_parallel=16)
     demo_s = time.perf_counter() - start
     start = time.perf_counter()
     features = baseline_feature_set(args.features, args.env, demos=demos, seed=args.seed)
@@ -83,7 +92,7 @@ def main() -> None:
         "env": args.env, "seed": args.seed, "features": args.features,
         "feature_names": ",".join(irl.features.names),
         "k": len(features.names),
-        "demo_episodes": len(demos), "expert_return_mean": float(demos.true_returns().mean()),
+        "demos_from": args.demos_from if shipped.exists() else "generated", "demo_episodes": len(demos), "expert_return_mean": float(demos.true_returns().mean()),
         "true_return_mean": final.mean, "true_return_std": final.std,
         "irl_wall_s": result.wall_s, "env_steps": result.history[-1].env_steps if result.history else 0,
         "epochs": len(result.history),
