@@ -148,3 +148,33 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
         if irl is not None:
             _interrupt(irl)
     assert (tmp_path / "irl" / "latest").exists()
+
+
+@pytest.mark.slow
+def test_irl_node_stops_on_sigint_and_resumes_from_its_checkpoints(tmp_path: Path) -> None:
+    from feature4irl_ros.core.baselines import baseline_feature_set
+    from feature4irl_ros.shipping import BAGS
+
+    feature_json = tmp_path / "features.json"
+    feature_json.write_text(baseline_feature_set("hand-picked", "CartPole-v1").to_json())
+    run_dir = tmp_path / "irl"
+    params = (f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={feature_json}", f"run_dir:={run_dir}",
+              "timesteps_per_epoch:=1024", "num_rollouts:=2", "exit_when_done:=true")
+    irl, log = _start("irl", *params, "epochs:=50", log_dir=tmp_path)
+    try:
+        deadline = time.monotonic() + 180
+        while not (run_dir / "epoch_0001" / "state.json").exists() and time.monotonic() < deadline:
+            assert irl.poll() is None, log.read_text()
+            time.sleep(0.2)
+        assert (run_dir / "epoch_0001").exists(), log.read_text()
+    finally:
+        rc = _interrupt(irl, timeout=90)
+    assert rc == 0, log.read_text()
+    done = sorted(p.name for p in run_dir.glob("epoch_*"))
+    assert done and len(done) < 50
+    (tmp_path / "restart").mkdir()
+    resumed, log2 = _start("irl", *params, f"epochs:={len(done) + 1}", log_dir=tmp_path / "restart")
+    assert resumed.wait(timeout=240) == 0, log2.read_text()
+    text = log2.read_text()
+    assert f"from epoch {len(done)}" in text, text
+    assert sorted(p.name for p in run_dir.glob("epoch_*"))[-1] == f"epoch_{len(done) + 1:04d}"
