@@ -42,24 +42,26 @@ if [[ ! -x "$venv/bin/python" ]]; then
   "$py" -m venv "$venv"
 fi
 vpy="$venv/bin/python"
-req_files=("$repo/requirements/requirements.txt")
-for extra in "${extras[@]}"; do
-  [[ -f "$repo/requirements/requirements-$extra.txt" ]] || die "unknown extra '$extra': available are ray"
-  req_files+=("$repo/requirements/requirements-$extra.txt")
-done
-req_hash="$(hash_of "${req_files[@]}" "$repo/requirements/constraints.txt")"
-if [[ "$(cat "$venv/.stamp-requirements" 2>/dev/null)" != "$req_hash" ]]; then
-  say "installing pinned packages (log: $log_dir/pip.log)"
-  req_args=()
-  for file in "${req_files[@]}"; do req_args+=(-r "$file"); done
-  if ! "$vpy" -m pip install --disable-pip-version-check "${req_args[@]}" \
-      -c "$repo/requirements/constraints.txt" >"$log_dir/pip.log" 2>&1; then
-    tail -n 40 "$log_dir/pip.log" >&2
-    die "pip install failed (full log: $log_dir/pip.log)"
+install_requirements() {  # install_requirements NAME FILE: pip install -r FILE unless its stamp matches
+  local name="$1" file="$2" hash
+  hash="$(hash_of "$file" "$repo/requirements/constraints.txt")"
+  [[ "$(cat "$venv/.stamp-$name" 2>/dev/null)" == "$hash" ]] && return 1
+  say "installing pinned packages of $(basename "$file") (log: $log_dir/pip-$name.log)"
+  if ! "$vpy" -m pip install --disable-pip-version-check -r "$file" -c "$repo/requirements/constraints.txt" \
+      >"$log_dir/pip-$name.log" 2>&1; then
+    tail -n 40 "$log_dir/pip-$name.log" >&2
+    die "pip install failed (full log: $log_dir/pip-$name.log)"
   fi
-  echo "$req_hash" >"$venv/.stamp-requirements"
+  echo "$hash" >"$venv/.stamp-$name"
+}
+if install_requirements requirements "$repo/requirements/requirements.txt"; then
+  # new ROS wheels bring back the builder's paths and may need a rebuild of the interfaces
   rm -f "$venv/.stamp-cmake-paths" "$venv/.stamp-msgs"
 fi
+for extra in "${extras[@]}"; do
+  [[ -f "$repo/requirements/requirements-$extra.txt" ]] || die "unknown extra '$extra': available are ray"
+  install_requirements "extra-$extra" "$repo/requirements/requirements-$extra.txt" || true
+done
 
 # --- 2. fix the wheel builder's paths in the exported CMake files ----------------------------------
 # The wheels' *__rosidl_generator_py targets name /opt/python/cp311-cp311/... include dirs that do not
