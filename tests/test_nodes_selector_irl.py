@@ -1,0 +1,51 @@
+"""Selector and irl nodes: bad input is logged with the fix and a non-zero exit, nothing half-written."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+from feature4irl_ros.core.baselines import baseline_feature_set
+from feature4irl_ros.shipping import BAGS
+
+VENV_BIN = Path(sys.executable).parent
+
+
+def _run(name: str, *params: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
+    return subprocess.run(argv, capture_output=True, text=True, timeout=timeout)
+
+
+def test_selector_with_a_missing_bag_exits_2_naming_it(tmp_path: Path) -> None:
+    out = tmp_path / "fs.json"
+    result = _run("selector", f"bags:=['{tmp_path / 'no_such_bag'}']", f"output_json:={out}")
+    assert result.returncode == 2
+    assert "no_such_bag" in result.stderr + result.stdout
+    assert not out.exists()
+
+
+def test_selector_rejects_an_invalid_parameter_at_start_up(tmp_path: Path) -> None:
+    result = _run("selector", f"bags:=['{BAGS / 'CartPole-v1'}']", "degree:=9")
+    assert result.returncode == 2
+    text = result.stderr + result.stdout
+    assert "invalid parameter 'degree'" in text and "Max: 4" in text, text
+
+
+def test_irl_rejects_a_feature_set_of_another_state_size(tmp_path: Path) -> None:
+    """Acrobot features (6 states) for CartPole bags (4 states): clear error, no checkpoint written."""
+    feature_json = tmp_path / "acrobot.json"
+    feature_json.write_text(baseline_feature_set("hand-picked", "Acrobot-v1").to_json())
+    run_dir = tmp_path / "irl"
+    result = _run("irl", f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={feature_json}",
+                  "env_id:=CartPole-v1", f"run_dir:={run_dir}", "exit_when_done:=true")
+    text = result.stderr + result.stdout
+    assert result.returncode != 0, text
+    assert "state size" in text or "size 6" in text, text
+    assert not list(run_dir.glob("epoch_*"))
+
+
+def test_irl_with_a_missing_feature_file_exits_2(tmp_path: Path) -> None:
+    result = _run("irl", f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={tmp_path / 'none.json'}")
+    assert result.returncode == 2
+    assert "none.json" in result.stderr + result.stdout and "run the selector first" in result.stderr + result.stdout
