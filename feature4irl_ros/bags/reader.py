@@ -180,6 +180,17 @@ def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> BagE
     actions_ok = np.logical_and.reduceat(cols.has_action | (position == 0), starts) & with_actions
     rewards_ok = np.logical_and.reduceat(np.isfinite(cols.reward) | (position == 0), starts)
     summaries = _summaries(bag, episode_topic) if np.any(contiguous & ~flagged) else {}
+    # Checked once for the whole bag; episodes then take read-only views (Episode.from_checked).
+    # An episode with a non-finite value goes through the validating constructor, which names it.
+    finite = np.logical_and.reduceat(np.isfinite(cols.observation).all(axis=1), starts)
+    if with_actions:
+        finite &= np.logical_and.reduceat(np.isfinite(cols.action).all(axis=1) | (position == 0), starts)
+    observation = np.ascontiguousarray(cols.observation, dtype=np.float64)
+    action = np.ascontiguousarray(cols.action, dtype=np.float64)
+    reward = np.ascontiguousarray(cols.reward, dtype=np.float64)
+    for array in (observation, action, reward):
+        array.setflags(write=False)
+    fast = observation.shape[1] > 0
     episodes: list[Episode] = []
     dropped: list[str] = []
     for k, (a, b) in enumerate(zip(starts.tolist(), ends.tolist(), strict=True)):
@@ -196,10 +207,11 @@ def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> BagE
             continue
         if summary is not None and confirmed:
             terminated, truncated = terminated or summary[1], truncated or summary[2]
-        episodes.append(Episode(
-            states=cols.observation[a:b],
-            actions=cols.action[a + 1:b] if actions_ok[k] else None,
-            rewards=cols.reward[a + 1:b] if rewards_ok[k] else None,
+        build = Episode.from_checked if fast and finite[k] else Episode
+        episodes.append(build(
+            states=observation[a:b],
+            actions=action[a + 1:b] if actions_ok[k] else None,
+            rewards=reward[a + 1:b] if rewards_ok[k] else None,
             terminated=terminated, truncated=truncated,
             metadata={"episode": index, "reset_seed": int(cols.reset_seed[a])},
         ))

@@ -76,6 +76,20 @@ class Episode:
             object.__setattr__(self, "rewards", rewards)
         object.__setattr__(self, "metadata", dict(self.metadata))
 
+    @classmethod
+    def from_checked(cls, states: FloatArray, actions: FloatArray | None, rewards: FloatArray | None, *,
+                     terminated: bool, truncated: bool, metadata: Mapping[str, Any]) -> Episode:
+        """Fast path for readers that already checked a whole batch: no copy, no per-episode checks.
+
+        The caller guarantees what ``__post_init__`` would check: read-only float64 arrays, ``states``
+        ``(T, d)`` with T, d >= 1, ``actions`` ``(T or T-1, m)``, ``rewards`` one per action, all finite.
+        """
+        episode = object.__new__(cls)
+        for name, value in (("states", states), ("actions", actions), ("rewards", rewards),
+                            ("terminated", terminated), ("truncated", truncated), ("metadata", dict(metadata))):
+            object.__setattr__(episode, name, value)
+        return episode
+
     @property
     def length(self) -> int:
         """Number of states T."""
