@@ -49,3 +49,18 @@ def test_irl_with_a_missing_feature_file_exits_2(tmp_path: Path) -> None:
     result = _run("irl", f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={tmp_path / 'none.json'}")
     assert result.returncode == 2
     assert "none.json" in result.stderr + result.stdout and "run the selector first" in result.stderr + result.stdout
+
+
+def test_params_file_is_read_and_validated(tmp_path: Path) -> None:
+    """--params-file works like -p: the shipped example parses, and a bad value in a file is rejected."""
+    import yaml
+
+    example = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "nodes.yaml").read_text())
+    assert set(example) == {"simulator", "expert", "selector", "irl"}
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump({"selector": {"ros__parameters": {
+        "bags": [str(BAGS / "CartPole-v1")], "degree": 9}}}))
+    result = subprocess.run([str(VENV_BIN / "selector"), "--ros-args", "--params-file", str(params)],
+                            capture_output=True, text=True, timeout=60)
+    text = result.stderr + result.stdout
+    assert result.returncode == 2 and "invalid parameter 'degree'" in text, text

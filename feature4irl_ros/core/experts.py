@@ -253,7 +253,3 @@ def cached_expert(env_id: str, *, seed: int = 0, cache_dir: Path | None = None, 
     tmp.rename(directory)
     return ExpertPolicy.load(zip_path, algo=task_settings(env_id)["expert"]["algo"])
 
-
-def make_env_for(env_id: str) -> gym.Env:
-    """Alias of :func:`feature4irl_ros.core.tasks.make_env` for callers of this module."""
-    return make_env(env_id)

@@ -1,0 +1,29 @@
+# Example parameters for the four nodes (use with `--ros-args --params-file config/nodes.yaml`).
+# Values here are the defaults; every one can also be given with `-p name:=value`.
+simulator:
+  ros__parameters:
+    env_id: CartPole-v1
+    seed: 0
+    max_episodes: 0
+    real_time_rate: 0.0
+expert:
+  ros__parameters:
+    policy: bags/experts/CartPole-v1/policy.zip
+    n_episodes: 10
+    bag_path: runs/demo_bag
+    deterministic: false
+selector:
+  ros__parameters:
+    bags: [bags/CartPole-v1]
+    k: 0
+    degree: 2
+    include_constant: false
+    output_json: runs/feature_set.json
+irl:
+  ros__parameters:
+    bags: [bags/CartPole-v1]
+    epochs: 15
+    timesteps_per_epoch: 10000
+    retrain: warm
+    stop_rel_gap: 0.05
+    run_dir: runs/irl
