@@ -2,51 +2,30 @@
 
 from __future__ import annotations
 
-import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
 import pytest
+from helpers.processes import start_node, train_tiny_cartpole_policy
+from helpers.processes import stop as _stop
 
 from feature4irl_ros.core.experts import sha256_of
 
-VENV_BIN = Path(sys.executable).parent
 N_EPISODES = 4
 EPOCHS = 2
 
 
 def _start(name: str, *params: str, log_dir: Path) -> tuple[subprocess.Popen[bytes], Path]:
     log = log_dir / f"{name}.log"
-    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
-    return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT), log
-
-
-def _interrupt(process: subprocess.Popen[bytes], timeout: float = 30) -> int:
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-            return -9
-    return int(process.returncode)
+    return start_node(name, params, log), log
 
 
 @pytest.fixture(scope="module")
 def tiny_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A real (barely trained) PPO CartPole policy: episodes of a few dozen steps."""
-    import torch
-    from stable_baselines3 import PPO
-
-    torch.set_num_threads(1)
-    path = tmp_path_factory.mktemp("policy") / "policy.zip"
-    PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu",
-        policy_kwargs={"net_arch": [8]}).learn(64).save(path)
-    return path
+    return train_tiny_cartpole_policy(tmp_path_factory.mktemp("policy") / "policy.zip")
 
 
 class _Listener:
@@ -100,8 +79,8 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
         assert expert.wait(timeout=120) == 0, expert_log.read_text()
         listener.spin_until(lambda: False, 1.0)  # drain what is still in flight
     finally:
-        sim_rc = _interrupt(sim)
-        _interrupt(expert)
+        sim_rc = _stop(sim)
+        _stop(expert)
     assert sim_rc == 0, sim_log.read_text()
     assert (bag / "metadata.yaml").is_file(), "bag not finalised"
     demos = read_demonstrations(bag)
@@ -144,9 +123,9 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
         executor.shutdown()
         late_node.destroy_node()
     finally:
-        assert _interrupt(selector) == 0, selector_log.read_text()
+        assert _stop(selector) == 0, selector_log.read_text()
         if irl is not None:
-            _interrupt(irl)
+            _stop(irl)
     assert (tmp_path / "irl" / "latest").exists()
 
 
@@ -168,7 +147,7 @@ def test_irl_node_stops_on_sigint_and_resumes_from_its_checkpoints(tmp_path: Pat
             time.sleep(0.2)
         assert (run_dir / "epoch_0001").exists(), log.read_text()
     finally:
-        rc = _interrupt(irl, timeout=90)
+        rc = _stop(irl, timeout=90)
     assert rc == 0, log.read_text()
     done = sorted(p.name for p in run_dir.glob("epoch_*"))
     assert done and len(done) < 50

@@ -4,38 +4,20 @@ from __future__ import annotations
 
 import re
 import signal
-import subprocess
-import sys
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
-
-VENV_BIN = Path(sys.executable).parent
+from helpers.processes import start_node as _start
+from helpers.processes import stop as _stop
+from helpers.processes import train_tiny_cartpole_policy
 
 
 # ----------------------------------------------------------------------------------------- helpers
-def _start(name: str, params: Iterable[str], log: Path) -> subprocess.Popen[bytes]:
-    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
-    return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT)
-
-
-def _stop(process: subprocess.Popen[bytes], signum: int = signal.SIGINT, timeout: float = 30) -> int:
-    if process.poll() is None:
-        process.send_signal(signum)
-        try:
-            process.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-            return -9
-    return int(process.returncode)
-
-
 def _number(log: Path, pattern: str) -> int:
     match = re.search(pattern, log.read_text())
     assert match, f"'{pattern}' not in {log}:\n{log.read_text()}"
@@ -83,14 +65,7 @@ class _Graph:
 @pytest.fixture(scope="module")
 def cartpole_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A real, barely trained PPO CartPole policy (episodes of about 10 steps)."""
-    import torch
-    from stable_baselines3 import PPO
-
-    torch.set_num_threads(1)
-    path = tmp_path_factory.mktemp("policy") / "policy.zip"
-    PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu",
-        policy_kwargs={"net_arch": [8]}).learn(64).save(path)
-    return path
+    return train_tiny_cartpole_policy(tmp_path_factory.mktemp("policy") / "policy.zip")
 
 
 class _ContinuousFourState(gym.Env[np.ndarray, np.ndarray]):

@@ -1,0 +1,41 @@
+"""Node processes for tests: start a console script with ``-p`` parameters, stop it like Ctrl-C would."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+
+VENV_BIN = Path(sys.executable).parent
+
+
+def start_node(name: str, params: Iterable[str], log: Path) -> subprocess.Popen[bytes]:
+    """``.venv/bin/<name> --ros-args -p <param> ...`` with stdout+stderr in ``log``."""
+    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
+    return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT)
+
+
+def stop(process: subprocess.Popen[bytes], signum: int = signal.SIGINT, timeout: float = 30) -> int:
+    """Sends ``signum`` if still running; exit code, or -9 when it had to be killed after ``timeout`` s."""
+    if process.poll() is None:
+        process.send_signal(signum)
+        try:
+            process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            return -9
+    return int(process.returncode)
+
+
+def train_tiny_cartpole_policy(path: Path) -> Path:
+    """A real, barely trained PPO CartPole policy (64 steps, episodes of a few dozen steps) saved at ``path``."""
+    import torch
+    from stable_baselines3 import PPO
+
+    torch.set_num_threads(1)
+    PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu",
+        policy_kwargs={"net_arch": [8]}).learn(64).save(path)
+    return path
