@@ -9,6 +9,7 @@ demonstration rollouts and feature selection are timed separately). Example::
 from __future__ import annotations
 
 import argparse
+import json
 import threading
 import time
 from pathlib import Path
@@ -20,7 +21,7 @@ from feature4irl_ros.core.baselines import BASELINES, baseline_feature_set
 from feature4irl_ros.core.evaluation import collect_episodes, evaluate_policy, model_policy, plot_history
 from feature4irl_ros.core.experts import cached_expert
 from feature4irl_ros.core.learners import RETRAIN_MODES, LearnerConfig
-from feature4irl_ros.core.maxent import STEP_RULES, EpochStats, IrlConfig, MaxEntIRL
+from feature4irl_ros.core.maxent import FEATURE_SCALINGS, STEP_RULES, EpochStats, IrlConfig, MaxEntIRL
 from feature4irl_ros.core.tasks import task_settings
 
 
@@ -34,6 +35,7 @@ def main() -> None:
     parser.add_argument("--demos-from", default="shipped", choices=("shipped", "generated"),
                         help="shipped: bags/<env> (recorded through the ROS graph); generated: roll out the "
                              "cached expert in-process")
+    parser.add_argument("--bag", type=Path, default=None, help="demonstration bag (default: bags/<env>)")
     parser.add_argument("--epochs", type=int, default=None, help="most IRL epochs (default: task table)")
     parser.add_argument("--timesteps", type=int, default=10_000, help="learner env steps per epoch")
     parser.add_argument("--rollouts", type=int, default=20, help="learner episodes per epoch for μ_a")
@@ -43,6 +45,12 @@ def main() -> None:
     parser.add_argument("--budget-s", type=float, default=300.0, help="no new IRL epoch after this many seconds")
     parser.add_argument("--stop-rel-gap", type=float, default=None, help="stop when ‖gap‖/‖μ_e‖ stays below this")
     parser.add_argument("--final-policy", default="best_gap", choices=("best_gap", "last"))
+    parser.add_argument("--learner-kwargs", type=json.loads, default=None,
+                        help='JSON merged into the learner\'s SB3 arguments, e.g. \'{"n_steps": 256}\'')
+    parser.add_argument("--feature-gamma", type=float, default=None,
+                        help="discount of the feature expectations (default: the task table's, else plain sums)")
+    parser.add_argument("--feature-scaling", default=None, choices=FEATURE_SCALINGS,
+                        help="default: the task table's irl.feature_scaling")
     parser.add_argument("--plot", type=Path, default=None, help="write return/distance per epoch to this PNG")
     parser.add_argument("--verbose", action="store_true", help="one line per epoch on stderr")
     args = parser.parse_args()
@@ -51,7 +59,7 @@ def main() -> None:
     n_demos = args.demos or int(settings["irl"].get("num_trajectories", 100))
 
     start = time.perf_counter()
-    shipped = Path(__file__).resolve().parents[1] / "bags" / args.env
+    shipped = args.bag or Path(__file__).resolve().parents[1] / "bags" / args.env
     if args.demos_from == "shipped" and shipped.exists():
         from feature4irl_ros.bags.reader import read_demonstrations
 
@@ -68,8 +76,11 @@ def main() -> None:
     irl_config = IrlConfig.from_task(args.env, num_rollouts=args.rollouts, step_rule=args.step_rule,
                                      add_constant=not args.no_constant, max_wall_s=args.budget_s,
                                      stop_rel_gap=args.stop_rel_gap, final_policy=args.final_policy,
+                                     **({"feature_scaling": args.feature_scaling} if args.feature_scaling else {}),
+                                     **({"feature_gamma": args.feature_gamma} if args.feature_gamma else {}),
                                      **({"epochs": args.epochs} if args.epochs else {}))
-    learner = LearnerConfig.from_task(args.env, timesteps_per_epoch=args.timesteps, retrain=args.retrain)
+    learner = LearnerConfig.from_task(args.env, timesteps_per_epoch=args.timesteps, retrain=args.retrain,
+                                      **({"algo_kwargs": args.learner_kwargs} if args.learner_kwargs else {}))
     threshold = settings.get("threshold")
 
     def report(stats: EpochStats) -> None:
@@ -105,6 +116,9 @@ def main() -> None:
         "test_returns": ",".join(f"{r:.1f}" for r in final.returns),
         "demo_wall_s": demo_s, "selection_wall_s": select_s,
         "timesteps_per_epoch": args.timesteps, "retrain": args.retrain,
+        "feature_scaling": irl_config.feature_scaling,
+        "feature_gamma": irl_config.feature_gamma,
+        "learner_algo_kwargs": json.dumps(dict(learner.algo_kwargs), sort_keys=True),
     }
     for name, value in figures.items():
         print(f"{name}={value:.4g}" if isinstance(value, float) and not np.isnan(value) else f"{name}={value}")

@@ -13,6 +13,7 @@ import dataclasses
 import json
 import os
 import platform
+import shutil
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -74,6 +75,23 @@ def shipped_bag(env_id: str) -> Path:
     return path
 
 
+def run_configs(spec: RunSpec) -> tuple[Any, Any]:
+    """The IrlConfig and LearnerConfig a cell runs with: the task table's values plus the spec's budget."""
+    from feature4irl_ros.core.learners import LearnerConfig
+    from feature4irl_ros.core.maxent import IrlConfig
+
+    irl = IrlConfig.from_task(spec.env_id, epochs=spec.epochs, num_rollouts=spec.num_rollouts, eval_episodes=10,
+                              stop_rel_gap=spec.stop_rel_gap, max_wall_s=spec.max_wall_s)
+    learner = LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch, retrain=spec.retrain)
+    return irl, learner
+
+
+def config_record(spec: RunSpec) -> dict[str, Any]:
+    """JSON of both configs: stored with each cell; a cached cell is reused only while it still matches."""
+    irl, learner = run_configs(spec)
+    return json.loads(json.dumps({"irl": dataclasses.asdict(irl), "learner": learner.to_dict()}))
+
+
 def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """Runs one grid cell (in a worker process): IRL, then true-reward evaluation on the test seeds."""
     import torch
@@ -81,20 +99,15 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     from feature4irl_ros.bags.reader import read_demonstrations
     from feature4irl_ros.core.baselines import baseline_feature_set
     from feature4irl_ros.core.evaluation import evaluate_policy, model_policy, wasserstein_2d
-    from feature4irl_ros.core.learners import LearnerConfig
-    from feature4irl_ros.core.maxent import IrlConfig, MaxEntIRL
+    from feature4irl_ros.core.maxent import MaxEntIRL
 
     torch.set_num_threads(1)
     spec = RunSpec(**spec_dict)
     start = time.perf_counter()
     demos = read_demonstrations(shipped_bag(spec.env_id))
     features = baseline_feature_set(spec.method, spec.env_id, demos=demos, seed=spec.seed)
-    irl = MaxEntIRL(spec.env_id, features, demos, seed=spec.seed,
-                    irl=IrlConfig.from_task(spec.env_id, epochs=spec.epochs, num_rollouts=spec.num_rollouts,
-                                            eval_episodes=10, stop_rel_gap=spec.stop_rel_gap,
-                                            max_wall_s=spec.max_wall_s),
-                    learner=LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch,
-                                                    retrain=spec.retrain),
+    irl_config, learner_config = run_configs(spec)
+    irl = MaxEntIRL(spec.env_id, features, demos, seed=spec.seed, irl=irl_config, learner=learner_config,
                     run_dir=Path(out_dir) / "runs" / spec.name)
     result = irl.run(resume=True)
     evaluation, episodes = evaluate_policy(model_policy(result.model, deterministic=True), spec.env_id)
@@ -112,6 +125,7 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
         "irl_wall_s": result.wall_s,
         "wall_s": time.perf_counter() - start,
         "demo_episodes": len(demos),
+        "config": config_record(spec),
     }
 
 
@@ -124,9 +138,12 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
     todo = []
     for spec in specs:
         done = cells / f"{spec.name}.json"
-        if done.exists():
-            results.append(json.loads(done.read_text()))
+        cached = json.loads(done.read_text()) if done.exists() else None
+        if cached is not None and cached.get("config") == config_record(spec):
+            results.append(cached)
         else:
+            if cached is not None:  # the task table changed since: its old checkpoints cannot be resumed
+                shutil.rmtree(out / "runs" / spec.name, ignore_errors=True)
             todo.append(spec)
 
     def keep(result: dict[str, Any]) -> None:

@@ -77,17 +77,24 @@ class Stage:
 
 def record_demonstrations(*, env_id: str, policy: Path, policy_sha256: str, episodes: int, seed: int, bag: Path,
                           env: dict[str, str] | None = None, log_dir: Path | None = None,
-                          timeout_s: float = 3600.0) -> None:
-    """Starts simulator and expert as separate processes; returns once the expert finalised ``bag``."""
+                          timeout_s: float = 3600.0, reproducible: bool = True) -> None:
+    """Starts simulator and expert as separate processes; returns once the expert finalised ``bag``.
+
+    ``reproducible``: simulated-time stamps and per-episode chunks, so the same policy and seed give
+    the same bag bytes (otherwise stamps are wall-clock times of the recording).
+    """
     env = env or private_ros_env()
     # Logs stay out of the bag's folder (bags/ is shipped): build/ is gitignored.
     log_dir = log_dir or Path(__file__).resolve().parents[1] / "build" / "logs" / f"record-{bag.name}"
     log_dir.mkdir(parents=True, exist_ok=True)
     simulator = Stage("simulator", [venv_bin("simulator"), "--ros-args", "-p", f"env_id:={env_id}",
-                                    "-p", f"seed:={seed}"], env=env, log_dir=log_dir)
+                                    "-p", f"seed:={seed}",
+                                    "-p", f"stamp_clock:={'simulated' if reproducible else 'ros'}"],
+                      env=env, log_dir=log_dir)
     expert = Stage("expert", [venv_bin("expert"), "--ros-args", "-p", f"policy:={policy}",
                               "-p", f"policy_sha256:={policy_sha256}", "-p", f"n_episodes:={episodes}",
-                              "-p", f"bag_path:={bag}", "-p", "deterministic:=false", "-p", f"seed:={seed}"],
+                              "-p", f"bag_path:={bag}", "-p", "deterministic:=false", "-p", f"seed:={seed}",
+                              "-p", f"reproducible:={str(reproducible).lower()}"],
                    env=env, log_dir=log_dir)
     try:
         expert.check(expert.wait(timeout=timeout_s))
@@ -104,6 +111,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--episodes", type=int, required=True)
     parser.add_argument("--seed", type=int, default=0, help="seed of the episodes' initial states")
     parser.add_argument("--out", type=Path, required=True, help="bag folder to create (must not exist)")
+    parser.add_argument("--wall-clock", action="store_true",
+                        help="stamp messages with the recording's wall-clock time (default: simulated time, "
+                             "so the same policy and seed give the same bag bytes)")
     parser.set_defaults(func=_run)
 
 
@@ -111,11 +121,14 @@ def _run(args: argparse.Namespace) -> int:
     from feature4irl_ros.core.experts import sha256_of
 
     policy = args.policy or Path(__file__).resolve().parents[1] / "bags" / "experts" / args.env / "policy.zip"
+    if policy.is_absolute() and policy.is_relative_to(Path.cwd()):
+        policy = policy.relative_to(Path.cwd())  # the bag records the path: keep it free of the checkout's location
     stats = policy.with_name("stats.json")
     sha = json.loads(stats.read_text())["sha256"]["policy.zip"] if stats.is_file() else sha256_of(policy)
     try:
         record_demonstrations(env_id=args.env, policy=policy, policy_sha256=sha, episodes=args.episodes,
-                              seed=args.seed, bag=args.out)
+                              seed=args.seed, bag=args.out,
+                              reproducible=not args.wall_clock)
     except PipelineError as error:
         print(f"[record] FAILED: {error}", file=sys.stderr)
         return 1

@@ -1,22 +1,36 @@
-"""The shipped experts and demonstration bags: manifest (bags/manifest.json) and bags/README.md.
+"""The shipped experts and demonstration bags: regeneration, manifest (bags/manifest.json), bags/README.md.
 
-``python -m feature4irl_ros.shipping`` rewrites both from what is on disk; ``tools/regenerate_shipped.sh``
-retrains the experts, re-records the bags through the ROS graph and then calls this.
+``python -m feature4irl_ros.shipping`` rewrites the manifest and README from what is on disk;
+``... shipping regenerate [TASK ...]`` retrains the experts and re-records the bags through the ROS graph
+(what ``tools/regenerate_shipped.sh`` runs); ``... regenerate --check`` does the same in a scratch
+folder and compares every file's SHA-256 with the shipped one.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
+import shutil
+import subprocess
 import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from feature4irl_ros.core.experts import sha256_of
 
-BAGS = Path(__file__).resolve().parents[1] / "bags"
+REPO = Path(__file__).resolve().parents[1]
+BAGS = REPO / "bags"
+CHECK_ROOT = REPO / "build" / "regenerate-check"
 # Table I of the paper: expert trajectories per task.
 SHIPPED = {"Pendulum-v1": 200, "CartPole-v1": 200, "Acrobot-v1": 100}
 RECORD_SEED = 0
+# Measured by `python -m feature4irl_ros.shipping regenerate` (its name=value lines); see bags/README.md.
+REGENERATION_TIMES = (
+    "Regeneration time: not measured yet for this version.",
+)
 
 
 def record_command(env_id: str, episodes: int) -> str:
@@ -53,6 +67,7 @@ def build_manifest() -> dict[str, Any]:
             "custom_data": info["custom_data"],
             "expert": f"bags/experts/{env_id}/policy.zip",
             "expert_sha256": expert["sha256"]["policy.zip"],
+            "expert_files_sha256": expert["sha256"],
             "expert_eval": {k: expert[k] for k in ("mean_return", "std_return", "eval_episodes", "eval_seeds")},
             "expert_train_command": f"feature4irl train-expert --env {env_id} --seed {expert['seed']}",
             "record_command": record_command(env_id, episodes),
@@ -70,12 +85,15 @@ def write_readme(manifest: dict[str, Any]) -> str:
         "everything with `bash tools/regenerate_shipped.sh`; this file and `manifest.json` are rewritten by",
         "`python -m feature4irl_ros.shipping`. `feature4irl bag info bags/<task>` prints the same counts.",
         "",
-        "Reproducibility: resets use seeds `0..N-1` (the simulator's `seed + episode`), the expert samples its",
-        "actions from a generator seeded with `seed`, and the expert is trained from the task table with seed 0,",
-        "so observations, actions and rewards follow from the seeds. Message timestamps are wall-clock times of",
-        "the recording, so a regenerated `.mcap` differs byte-wise: the checksums identify the shipped files.",
-        "Measured regeneration time on the 2-core machine while other jobs ran (train-expert + record):",
-        "CartPole-v1 238 s + 115 s, Pendulum-v1 758 s + 30 s, Acrobot-v1 1197 s + 13 s.",
+        "Reproducibility: the expert is trained from the task table with seed 0 (one torch thread, the zip",
+        "written without wall-clock fields), resets use seeds `0..N-1` (the simulator's `seed + episode`), the",
+        "expert samples its actions from a generator seeded with `seed`, and `feature4irl record` stamps messages",
+        "with simulated time (one env time step per step and per reset, from 0) and writes one chunk per episode.",
+        "So the same seeds give the same bytes: `bash tools/regenerate_shipped.sh --check` regenerates everything",
+        "in `build/regenerate-check/` and compares each file's SHA-256 with the shipped one (same machine kind",
+        "and pinned versions; another CPU or torch build may round differently). `stats.json` also holds the",
+        "training wall time, which differs from run to run.",
+        *REGENERATION_TIMES,
         "",
         "| task | episodes | steps | true return min / mean / max | size | expert (held-out eval) |",
         "|---|---|---|---|---|---|",
@@ -95,12 +113,94 @@ def write_readme(manifest: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
+def regenerate_task(env_id: str, root: Path) -> dict[str, float]:
+    """Trains the expert and records the bag of ``env_id`` under ``root/bags``; wall seconds of each part.
+
+    Runs with ``root`` as working directory so the paths recorded in the bag are the shipped ones.
+    """
+    cli = str(Path(sys.executable).parent / "feature4irl")
+    expert_dir, bag = Path("bags") / "experts" / env_id, Path("bags") / env_id
+    for folder in (bag, expert_dir):  # no stale file of an earlier format survives beside the new ones
+        shutil.rmtree(root / folder, ignore_errors=True)
+    times = {}
+    for part, argv in (
+        ("train", [cli, "train-expert", "--env", env_id, "--seed", str(RECORD_SEED), "--no-progress",
+                   "--out", str(expert_dir)]),
+        ("record", [cli, "record", "--env", env_id, "--episodes", str(SHIPPED[env_id]), "--seed", str(RECORD_SEED),
+                    "--policy", str(expert_dir / "policy.zip"), "--out", str(bag)]),
+    ):
+        start = time.perf_counter()
+        done = subprocess.run(argv, cwd=root, capture_output=True, text=True)
+        times[part] = time.perf_counter() - start
+        if done.returncode != 0:
+            raise RuntimeError(f"{env_id}: {' '.join(argv[1:])} exited {done.returncode}:\n{done.stdout[-2000:]}"
+                               f"{done.stderr[-2000:]}")
+    return times
+
+
+def compare_with_shipped(env_id: str, root: Path) -> dict[str, bool]:
+    """``{file: identical?}`` for the expert files and bag files regenerated under ``root/bags``."""
+    result = {}
+    for folder in (Path("experts") / env_id, Path(env_id)):
+        shipped = BAGS / folder
+        for path in sorted(shipped.iterdir()):
+            if path.name == "stats.json":
+                continue  # holds the training wall time; its hashes of the other files are compared instead
+            other = root / "bags" / folder / path.name
+            result[str(folder / path.name)] = other.is_file() and sha256_of(other) == sha256_of(path)
+    return result
+
+
+def _regenerate(args: argparse.Namespace) -> int:
+    tasks = args.tasks or list(SHIPPED)
+    unknown = [t for t in tasks if t not in SHIPPED]
+    if unknown:
+        print(f"unknown task(s) {', '.join(unknown)}: choose from {', '.join(SHIPPED)}", file=sys.stderr)
+        return 2
+    root = CHECK_ROOT if args.check else REPO
+    if args.check:
+        shutil.rmtree(root, ignore_errors=True)
+        (root / "bags" / "experts").mkdir(parents=True)
+    start = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=max(1, min(args.jobs, len(tasks)))) as pool:
+        times = dict(zip(tasks, pool.map(lambda env_id: regenerate_task(env_id, root), tasks), strict=True))
+    print(f"jobs={args.jobs}")
+    for env_id, parts in times.items():
+        for part, seconds in parts.items():
+            print(f"{env_id}_{part}_s={seconds:.1f}")
+    print(f"total_s={time.perf_counter() - start:.1f}")
+    if not args.check:
+        return _write_manifest()
+    identical = True
+    for env_id in tasks:
+        for name, same in compare_with_shipped(env_id, root).items():
+            print(f"identical[{name}]={same}")
+            identical &= same
+    print(f"all_identical={identical}")
+    return 0 if identical else 1
+
+
+def _write_manifest() -> int:
     manifest = build_manifest()
     (BAGS / "manifest.json").write_text(json.dumps(manifest, indent=2) + "\n")
     (BAGS / "README.md").write_text(write_readme(manifest))
     print(f"wrote {BAGS / 'manifest.json'} and {BAGS / 'README.md'} ({len(manifest)} bags)")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m feature4irl_ros.shipping", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command")
+    regen = sub.add_parser("regenerate", help="retrain the experts and re-record the bags from seeds")
+    regen.add_argument("tasks", nargs="*", help=f"task ids (default: all of {', '.join(SHIPPED)})")
+    regen.add_argument("--check", action="store_true",
+                       help=f"regenerate in {CHECK_ROOT.relative_to(REPO)}/, compare checksums with the shipped files")
+    regen.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="tasks regenerated side by side")
+    args = parser.parse_args(argv)
+    if args.command == "regenerate":
+        return _regenerate(args)
+    return _write_manifest()
 
 
 if __name__ == "__main__":

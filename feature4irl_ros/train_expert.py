@@ -1,6 +1,6 @@
 """``feature4irl train-expert``: train a true-reward expert, evaluate it on held-out seeds, save it.
 
-Output folder (default ``bags/experts/<env_id>/``): ``policy.zip`` (+ ``obs_rms.pkl`` when the task
+Output folder (default ``bags/experts/<env_id>/``): ``policy.zip`` (+ ``obs_rms.json`` when the task
 normalises observations) and ``stats.json`` with the evaluation, the hyperparameters, the seed and
 the SHA-256 of every file, verified by the expert node before it unpickles the policy.
 """
@@ -11,13 +11,20 @@ import argparse
 import json
 import platform
 import time
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from feature4irl_ros import __version__
-from feature4irl_ros.core.experts import EVAL_SEED_BASE, evaluate_policy_true_reward, sha256_of, train_expert
+from feature4irl_ros.core.experts import (
+    EVAL_SEED_BASE,
+    OBS_STATS_FILE,
+    evaluate_policy_true_reward,
+    sha256_of,
+    train_expert,
+)
 from feature4irl_ros.core.tasks import task_settings
 
 DEFAULT_EXPERTS_DIR = Path(__file__).resolve().parents[1] / "bags" / "experts"
@@ -33,7 +40,7 @@ def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: in
     out_dir.mkdir(parents=True, exist_ok=True)
     policy.save(out_dir)
     returns = evaluate_policy_true_reward(policy, env_id, n_episodes=eval_episodes)
-    files = sorted(p for p in out_dir.iterdir() if p.name in ("policy.zip", "obs_rms.pkl"))
+    files = sorted(p for p in out_dir.iterdir() if p.name in ("policy.zip", OBS_STATS_FILE))
     stats = {
         "env_id": env_id,
         "algo": settings["algo"],
@@ -55,6 +62,7 @@ def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: in
         "sha256": {p.name: sha256_of(p) for p in files},
         "package_version": __version__,
         "python": platform.python_version(),
+        "versions": {name: metadata.version(name) for name in ("stable_baselines3", "torch", "gymnasium", "numpy")},
     }
     (out_dir / "stats.json").write_text(json.dumps(stats, indent=2) + "\n")
     return stats

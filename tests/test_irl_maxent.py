@@ -190,3 +190,26 @@ def test_stop_flag_ends_the_run_without_a_half_epoch(tmp_path: Path) -> None:
     assert result.stopped and [h.epoch for h in result.history] == [1]
     state = json.loads((tmp_path / "run" / "epoch_0001" / "state.json").read_text())
     assert state["epoch"] == 1 and RunDirectory(tmp_path / "run").latest_epoch() == 1
+
+
+def test_expert_std_scaling_learns_on_scaled_features_and_reports_original_units() -> None:
+    demos = _cartpole_demos()
+    fs = FeatureSet.from_names(CARTPOLE_NAMES, state_dim=4, env_id="CartPole-v1")
+    irl = MaxEntIRL("CartPole-v1", fs, demos, seed=7,
+                    irl=IrlConfig.from_task("CartPole-v1", epochs=1, feature_scaling="expert_std", **TINY_IRL),
+                    learner=LearnerConfig.from_task("CartPole-v1", **TINY_PPO))
+    states = demos.all_states()
+    spread = np.asarray(fs(states)).std(axis=0)
+    # the loop's features have unit spread over the expert states; the constant stays 1
+    np.testing.assert_allclose(np.asarray(irl.features(states))[:, :4].std(axis=0), 1.0)
+    np.testing.assert_array_equal(np.asarray(irl.features(states))[:, 4], 1.0)
+    first = irl.run().history[0]
+    internal = irl.initial_theta()
+    np.testing.assert_allclose(first.theta_before, internal / np.append(spread, 1.0))
+    # reported weights on the unscaled features give the reward the learner was trained on
+    raw = np.column_stack([np.asarray(fs(states)), np.ones(len(states))])
+    np.testing.assert_allclose(raw @ np.array(first.theta_before), np.asarray(irl.features(states)) @ internal)
+    # the step was taken on the scaled features: α·gap in their units
+    np.testing.assert_allclose(np.array(first.theta) * np.append(spread, 1.0), internal + 0.2 * np.array(first.gap))
+    with pytest.raises(ValueError, match="feature_scaling"):
+        IrlConfig(feature_scaling="minmax")

@@ -66,3 +66,13 @@ def test_bag_info_prints_the_manifest_counts(env_id: str) -> None:
     assert episodes["count"] == entry["episodes"]
     assert sum(episodes["lengths"]) == entry["steps"]
     assert episodes["return_stats"]["mean"] == pytest.approx(entry["return_mean"])
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED))
+def test_shipped_bag_was_recorded_reproducibly_with_the_shipped_expert(env_id: str) -> None:
+    custom = MANIFEST[env_id]["custom_data"]
+    assert custom["reproducible"] == "true"  # simulated stamps: regeneration gives the same bytes
+    assert custom["policy"] == f"bags/experts/{env_id}/policy.zip"  # no machine-specific absolute path
+    assert custom["policy_sha256"] == MANIFEST[env_id]["expert_sha256"]
+    # nothing to unpickle beside the policy: normalisation statistics are JSON
+    assert not list((BAGS / "experts" / env_id).glob("*.pkl"))

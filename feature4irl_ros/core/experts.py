@@ -9,9 +9,11 @@ explicitly and, when an expected SHA-256 is given, verifies it before unpickling
 from __future__ import annotations
 
 import hashlib
+import io
 import json
-import pickle
+import re
 import time
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,6 +34,14 @@ ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 # Seeds of held-out evaluation episodes start here; training and demonstration seeds stay below it.
 EVAL_SEED_BASE = 1_000_000
 DEFAULT_CACHE = Path(__file__).resolve().parents[2] / ".cache" / "experts"
+# Saved-model attributes that depend on the wall clock (start time, Monitor episode times): left out so
+# that the same seed gives the same policy.zip bytes.
+NONDETERMINISTIC_SAVE_PARAMS = ("start_time", "ep_info_buffer", "ep_success_buffer")
+# Zip entries SB3 writes that describe the machine, not the policy (kept in stats.json instead).
+MACHINE_ZIP_ENTRIES = ("system_info.txt",)
+FIXED_ZIP_TIME = (1980, 1, 1, 0, 0, 0)
+OBS_STATS_FILE = "obs_rms.json"
+_MEMORY_ADDRESS = re.compile(rb" at 0x[0-9a-f]+")
 
 
 def sha256_of(path: Path) -> str:
@@ -44,11 +54,57 @@ def sha256_of(path: Path) -> str:
 
 
 def _schedule(value: Any) -> Any:
-    """rl-zoo style ``"lin_0.001"`` → linear schedule from 0.001 to 0; numbers pass through."""
+    """rl-zoo style ``"lin_0.001"`` → linear schedule from 0.001 to 0; numbers pass through.
+
+    A module-level class (not a closure) so the saved model pickles it by reference, not by value with
+    this file's absolute path inside.
+    """
     if isinstance(value, str) and value.startswith("lin_"):
-        start = float(value[4:])
-        return lambda progress_remaining: progress_remaining * start
+        return LinearToZero(float(value[4:]))
     return value
+
+
+class LinearToZero:
+    """SB3 schedule ``progress_remaining · start`` (1 → 0 over training), rl-zoo's ``lin_<start>``.
+
+    Computed exactly as rl-zoo's closure does (SB3's ``LinearSchedule`` rounds differently, which
+    changes the trained weights).
+    """
+
+    def __init__(self, start: float) -> None:
+        self.start = float(start)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return progress_remaining * self.start
+
+    def __repr__(self) -> str:
+        return f"LinearToZero({self.start})"
+
+
+def save_model_reproducibly(model: BaseAlgorithm, path: Path) -> None:
+    """``model.save`` whose bytes depend only on the model: fixed entry times, no wall-clock fields.
+
+    SB3 stamps every zip entry with the current time and stores the training start time, Monitor
+    episode times and a machine description; those are dropped or fixed here. Written atomically.
+    """
+    buffer = io.BytesIO()
+    model.save(buffer, exclude=list(NONDETERMINISTIC_SAVE_PARAMS))
+    tmp = path.with_name(path.name + ".tmp")
+    with zipfile.ZipFile(io.BytesIO(buffer.getvalue())) as source, \
+            zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as target:
+        for info in source.infolist():
+            if info.filename in MACHINE_ZIP_ENTRIES:
+                continue
+            entry = zipfile.ZipInfo(info.filename, date_time=FIXED_ZIP_TIME)
+            entry.compress_type = zipfile.ZIP_DEFLATED
+            entry.external_attr = 0o644 << 16
+            content = source.read(info.filename)
+            if info.filename == "data":
+                # SB3 adds reprs of classes beside their pickles for reading; their memory addresses
+                # vary per process and are never loaded.
+                content = _MEMORY_ADDRESS.sub(b" at 0x0", content)
+            target.writestr(entry, content)
+    tmp.replace(path)
 
 
 class ExpertPolicy:
@@ -87,12 +143,18 @@ class ExpertPolicy:
         return np.asarray(actions)
 
     def save(self, directory: Path) -> Path:
-        """Writes ``policy.zip`` (+ ``obs_rms.pkl``) into ``directory``; returns the zip path."""
+        """Writes ``policy.zip`` (+ ``obs_rms.json``) into ``directory``; returns the zip path.
+
+        Same model, same bytes (:func:`save_model_reproducibly`); the normalisation statistics are JSON
+        (exact float round trip), so nothing beside the policy needs unpickling.
+        """
         directory.mkdir(parents=True, exist_ok=True)
-        self.model.save(directory / "policy.zip")
+        save_model_reproducibly(self.model, directory / "policy.zip")
         if self.obs_rms is not None:
-            with open(directory / "obs_rms.pkl", "wb") as handle:
-                pickle.dump({"mean": self.obs_rms.mean, "var": self.obs_rms.var, "clip_obs": self.clip_obs}, handle)
+            stats = {"mean": np.asarray(self.obs_rms.mean, dtype=np.float64).tolist(),
+                     "var": np.asarray(self.obs_rms.var, dtype=np.float64).tolist(),
+                     "clip_obs": float(self.clip_obs), "epsilon": float(self.epsilon)}
+            (directory / OBS_STATS_FILE).write_text(json.dumps(stats, indent=1) + "\n")
         return directory / "policy.zip"
 
     @classmethod
@@ -100,7 +162,8 @@ class ExpertPolicy:
              obs_rms_path: Path | str | None = None) -> ExpertPolicy:
         """Loads an SB3 zip from an explicit path (pickle inside: only load files you trust).
 
-        ``obs_rms_path`` defaults to ``obs_rms.pkl`` beside the zip when that file exists.
+        ``obs_rms_path`` (JSON written by :meth:`save`) defaults to ``obs_rms.json`` beside the zip when
+        that file exists.
         """
         path = Path(policy_path)
         if not path.is_file():
@@ -109,15 +172,19 @@ class ExpertPolicy:
             raise ValueError(f"policy file '{path}' has SHA-256 {sha256_of(path)}, expected {expected_sha256}: "
                              "the file changed or is not the one you meant; refusing to unpickle it")
         model = _load_model(path, algo)
-        rms_path = Path(obs_rms_path) if obs_rms_path else path.with_name("obs_rms.pkl")
-        obs_rms = None
-        clip = 10.0
-        if rms_path.is_file():
-            with open(rms_path, "rb") as handle:
-                stats = pickle.load(handle)
-            obs_rms = ObsStats(np.asarray(stats["mean"]), np.asarray(stats["var"]))
-            clip = float(stats.get("clip_obs", 10.0))
-        return cls(model, obs_rms, clip)
+        rms_path = Path(obs_rms_path) if obs_rms_path else path.with_name(OBS_STATS_FILE)
+        if not rms_path.is_file():
+            if obs_rms_path:
+                raise FileNotFoundError(f"observation statistics '{rms_path}' not found: pass the {OBS_STATS_FILE} "
+                                        "written beside the policy by train-expert")
+            return cls(model)
+        try:
+            stats = json.loads(rms_path.read_text())
+            obs_rms = ObsStats(np.asarray(stats["mean"], dtype=np.float64), np.asarray(stats["var"], dtype=np.float64))
+        except (ValueError, KeyError, TypeError) as error:
+            raise ValueError(f"observation statistics '{rms_path}' are unreadable ({error}): regenerate them with "
+                             "feature4irl train-expert") from error
+        return cls(model, obs_rms, float(stats.get("clip_obs", 10.0)), float(stats.get("epsilon", 1e-8)))
 
 
 @dataclass

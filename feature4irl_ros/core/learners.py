@@ -1,7 +1,9 @@
 """The IRL policy learner: PPO for discrete actions, SAC for continuous ones, built from the task table.
 
-Table I values (``algo``, ``gamma``, ``n_envs``, ``batch_size``, ``net_arch``) come from the ``irl``
-section of ``data/tasks.json``; the rest are per-algorithm defaults here. Every field can be overridden.
+Table I values (``algo``, ``gamma``, ``n_envs``, ``batch_size``, ``net_arch``) and the per-task SB3
+arguments Table I does not give (``learner_kwargs``, ``policy_learning_rate``) come from the ``irl``
+section of ``data/tasks.json``; a task without them gets the per-algorithm defaults here. Every field
+can be overridden.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from feature4irl_ros.core.tasks import make_env, task_settings
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 RETRAIN_MODES = ("warm", "fresh")
 
-# Defaults of the settings Table I does not give. PPO rollouts are short so that one IRL epoch of ~1e4
+# Defaults for tasks whose table entry gives no learner_kwargs. PPO rollouts are short so one IRL epoch of ~1e4
 # steps holds several policy updates (SB3's n_steps=2048 x 8 envs would exceed a whole epoch).
 _ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
     "ppo": {"policy_learning_rate": 1e-3, "algo_kwargs": {"n_steps": 64, "n_epochs": 10, "gae_lambda": 0.8,
@@ -70,7 +72,8 @@ class LearnerConfig:
     def from_task(cls, env_id: str, **overrides: Any) -> LearnerConfig:
         """Table I values for ``env_id`` + algorithm defaults, then ``overrides`` (any field).
 
-        ``algo_kwargs`` overrides are merged into the defaults rather than replacing them.
+        ``algo_kwargs``: the algorithm defaults, then the task's ``learner_kwargs``, then the overrides
+        (merged, not replaced).
         """
         irl = task_settings(env_id)["irl"]
         algo = str(overrides.get("algo", irl.get("algo", "ppo")))
@@ -83,8 +86,9 @@ class LearnerConfig:
             "gamma": float(irl.get("gamma", 0.99)),
             "batch_size": int(irl.get("batch_size", 64)),
             "net_arch": tuple(irl.get("net_arch", (64, 64))),
-            "policy_learning_rate": defaults["policy_learning_rate"],
-            "algo_kwargs": {**defaults["algo_kwargs"], **dict(overrides.pop("algo_kwargs", {}) or {})},
+            "policy_learning_rate": float(irl.get("policy_learning_rate", defaults["policy_learning_rate"])),
+            "algo_kwargs": {**defaults["algo_kwargs"], **dict(irl.get("learner_kwargs", {})),
+                            **dict(overrides.pop("algo_kwargs", {}) or {})},
         }
         unknown = set(overrides) - {f.name for f in dataclasses.fields(cls)}
         if unknown:

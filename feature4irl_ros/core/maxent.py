@@ -41,11 +41,19 @@ from feature4irl_ros.core.learners import (
     load_learner,
     make_reward_venv,
 )
-from feature4irl_ros.core.reward_wrapper import FeatureFunction, check_features_fit, reward_scale, with_constant
+from feature4irl_ros.core.reward_wrapper import (
+    FeatureFunction,
+    ScaledFeatures,
+    check_features_fit,
+    expert_feature_scale,
+    reward_scale,
+    with_constant,
+)
 from feature4irl_ros.core.tasks import make_env, task_settings
 
 FloatArray = NDArray[np.float64]
 STEP_RULES = ("raw", "relative")
+FEATURE_SCALINGS = ("none", "expert_std")
 # Tags of the seed streams derived from the run seed (one stream per use, so they never coincide).
 _THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
 
@@ -66,9 +74,13 @@ class IrlConfig:
     ``stop_rel_gap``: stop once ‖μ_e − μ_a‖ / ‖μ_e‖ stayed below it for ``stop_patience`` epochs in a
     row (feature matching reached; uses no true reward). ``max_wall_s``: no epoch that would end
     after this many seconds (judged by the previous epoch's duration).
-    ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained on) of the epoch whose
-    rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can drift away from a matched
-    policy in later epochs (measured on CartPole); ``"last"`` returns the last epoch's.
+    ``feature_scaling``: ``"none"`` (raw features, as in the paper) or ``"expert_std"`` (each feature
+    divided by its standard deviation over the expert states before the loop, see
+    :class:`~feature4irl_ros.core.reward_wrapper.ScaledFeatures`); reported θ is always in the units of
+    the given features. ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained
+    on) of the epoch whose rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can
+    drift away from a matched policy in later epochs (measured on CartPole); ``"last"`` returns the
+    last epoch's.
     """
 
     epochs: int = 100
@@ -86,8 +98,12 @@ class IrlConfig:
     stop_patience: int = 3
     max_wall_s: float | None = None
     final_policy: str = "best_gap"
+    feature_scaling: str = "none"
 
     def __post_init__(self) -> None:
+        if self.feature_scaling not in FEATURE_SCALINGS:
+            raise ValueError(f"unknown feature_scaling '{self.feature_scaling}': choose one of "
+                             f"{', '.join(FEATURE_SCALINGS)}")
         if self.step_rule not in STEP_RULES:
             raise ValueError(f"unknown step_rule '{self.step_rule}': choose one of {', '.join(STEP_RULES)}")
         if self.epochs < 1 or self.num_rollouts < 1:
@@ -100,9 +116,11 @@ class IrlConfig:
 
     @classmethod
     def from_task(cls, env_id: str, **overrides: Any) -> IrlConfig:
-        """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) of ``env_id`` plus overrides."""
+        """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) and the task's
+        ``feature_scaling`` of ``env_id``, plus overrides."""
         irl = task_settings(env_id)["irl"]
-        values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay") if key in irl}
+        values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling")
+                  if key in irl}
         values.update(overrides)
         return cls(**values)
 
@@ -188,8 +206,10 @@ def ascent_step(theta: FloatArray, gap: FloatArray, alpha: float, *, rule: str, 
 class MaxEntIRL:
     """One IRL run: ``MaxEntIRL(env_id, features, demos, seed=...).run()``.
 
-    ``self.features`` is the reward's feature function (the given one plus "1" when ``add_constant``);
-    θ has one weight per ``self.features.names``.
+    ``self.features`` is the reward's feature function (the given one, scaled when
+    ``irl.feature_scaling`` says so, plus "1" when ``add_constant``); θ has one weight per
+    ``self.features.names``. Reported θ (:class:`EpochStats`, :class:`IrlResult`) is in the units of
+    the given features, so ``reward_scale · θᵀφ(s)`` with the unscaled φ is the learner's reward.
 
     ``on_epoch(stats)`` is called after every completed (and checkpointed) epoch, ``on_phase(phase,
     epoch)`` at each phase change ("training", "rollouts", "update"). Setting ``stop`` ends the run
@@ -204,7 +224,16 @@ class MaxEntIRL:
                  stop: threading.Event | None = None) -> None:
         self.env_id = env_id
         self.irl = irl or IrlConfig.from_task(env_id)
-        self.features: FeatureFunction = with_constant(features) if self.irl.add_constant else features
+        if demos.state_dim != features.state_dim:
+            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
+                             f"{features.state_dim}: select features on these demonstrations")
+        base = features
+        if self.irl.feature_scaling == "expert_std":
+            base = ScaledFeatures(features, expert_feature_scale(features, demos.all_states()))
+        self.features: FeatureFunction = with_constant(base) if self.irl.add_constant else base
+        # θ_internal / unit_scale = θ in the given features' units (the constant keeps scale 1)
+        scale = base.scale if isinstance(base, ScaledFeatures) else np.ones(len(tuple(base.names)))
+        self.unit_scale = np.concatenate([scale, np.ones(len(tuple(self.features.names)) - len(scale))])
         self.demos = demos
         self.seed = int(seed)
         self.learner = learner or LearnerConfig.from_task(env_id)
@@ -219,10 +248,11 @@ class MaxEntIRL:
         finally:
             env.close()
         check_features_fit(features, int(obs_shape[0]) if obs_shape else -1)
-        if demos.state_dim != features.state_dim:
-            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
-                             f"{features.state_dim}: select features on these demonstrations")
         check_disjoint_from_eval(demos)
+
+    def in_feature_units(self, theta: FloatArray) -> FloatArray:
+        """θ of the (possibly scaled) loop features → weights of the given features (+ "1")."""
+        return np.asarray(theta, dtype=np.float64) / self.unit_scale
 
     def run_spec(self) -> dict[str, Any]:
         """What identifies this run (checked on resume)."""
@@ -327,8 +357,9 @@ class MaxEntIRL:
                                       seed=train_seeds(self.seed, _ROLLOUT, epoch, 0)[0])
             returns = rollouts.true_returns()
             stats = EpochStats(
-                epoch=epoch, feature_names=tuple(self.features.names), theta=tuple(theta.tolist()),
-                theta_before=tuple(theta_before.tolist()),
+                epoch=epoch, feature_names=tuple(self.features.names),
+                theta=tuple(self.in_feature_units(theta).tolist()),
+                theta_before=tuple(self.in_feature_units(theta_before).tolist()),
                 gap=tuple(gap.tolist()), gap_norm=float(np.linalg.norm(gap)), learning_rate=alpha,
                 reward_scale=reward_scale(theta_before) if cfg.normalize_reward else 1.0,
                 true_return_mean=float(returns.mean()), true_return_std=float(returns.std()),
@@ -355,7 +386,7 @@ class MaxEntIRL:
                 model.policy.load_state_dict(best[2])
             elif self.run_dir is not None and best_epoch != history[-1].epoch:
                 model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), venv)
-        return IrlResult(theta=theta, best_epoch=best_epoch, model=model, history=history,
+        return IrlResult(theta=self.in_feature_units(theta), best_epoch=best_epoch, model=model, history=history,
                          expert_feature_expectations=mu_e,
                          stopped=stopped, converged=converged, wall_s=wall_offset + time.perf_counter() - start)
 

@@ -64,6 +64,45 @@ class WithConstant:
         return np.concatenate([phi, np.ones((phi.shape[0], 1))], axis=1)
 
 
+class ScaledFeatures:
+    """``φ_i / σ_i``: features in units of their spread ``σ`` ``(k,)`` over the expert states.
+
+    Raw polynomial features differ by orders of magnitude (Acrobot: ω₂² has σ ≈ 35, the constant 1);
+    the raw θ step α·gap then moves θ almost only along the largest feature and the constant
+    feature's step-penalty role is lost. Same names as the wrapped set: θ learned on these features
+    maps back to the original units as θ_i / σ_i.
+    """
+
+    def __init__(self, features: FeatureFunction, scale: np.ndarray) -> None:
+        scale = np.asarray(scale, dtype=np.float64)
+        if scale.shape != (len(tuple(features.names)),) or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
+            raise RewardModelError(f"feature scales must be {len(tuple(features.names))} positive finite numbers, "
+                                   f"got {scale.tolist()}")
+        self.base = features
+        self.scale = scale
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.base.names)
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.base.state_dim)
+
+    @property
+    def id(self) -> str:
+        return f"{self.base.id}/expert_std"
+
+    def __call__(self, states: np.ndarray) -> np.ndarray:
+        return np.asarray(self.base(states), dtype=np.float64) / self.scale
+
+
+def expert_feature_scale(features: FeatureFunction, states: np.ndarray) -> np.ndarray:
+    """``(k,)`` standard deviation of each feature over ``states`` ``(n, d)``; 1 where it is (near) zero."""
+    spread = np.asarray(features(states), dtype=np.float64).std(axis=0)
+    return np.where(spread > 1e-12, spread, 1.0)
+
+
 def with_constant(features: FeatureFunction) -> FeatureFunction:
     """``features`` itself when it already has a ``"1"`` feature, else :class:`WithConstant` of it."""
     return features if "1" in tuple(features.names) else WithConstant(features)

@@ -70,10 +70,14 @@ PARAMS = (
     ParamSpec("bag_path", "", "bag directory to create (required; must not exist)", validator=_new_bag),
     ParamSpec("deterministic", True, "act with the policy's mode (false: sample, seeded by 'seed')"),
     ParamSpec("policy_sha256", "", "expected SHA-256 of the policy file, verified before loading ('' = no check)"),
-    ParamSpec("vecnormalize", "", "VecNormalize statistics (.pkl from VecNormalize.save, or an obs_rms.pkl) "
-              "applied to observations when acting ('' = obs_rms.pkl beside the policy, if any)",
+    ParamSpec("vecnormalize", "", "observation statistics applied when acting: a .pkl from VecNormalize.save "
+              "(unpickled: trusted files only) or an obs_rms.json ('' = obs_rms.json beside the policy, if any)",
               validator=_optional_file),
     ParamSpec("seed", 0, "seed of sampled actions", minimum=0),
+    ParamSpec("reproducible", False, "log times = header stamps, actions stamped like the state they answer, "
+              "one chunk per episode written once its summary arrived: with the simulator's "
+              "stamp_clock:=simulated the same seeds give the same bag bytes (an unfinished episode is "
+              "written at shutdown, lost on SIGKILL)"),
 )
 
 
@@ -81,6 +85,8 @@ def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
     """``ExpertPolicy`` from explicit paths; ``vecnormalize`` overrides the statistics beside the zip."""
     from feature4irl_ros.core.experts import ExpertPolicy, ObsStats
 
+    if vecnormalize.endswith(".json"):
+        return ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None, obs_rms_path=vecnormalize)
     policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
     if vecnormalize:
         with open(vecnormalize, "rb") as handle:
@@ -130,7 +136,7 @@ class ExpertNode(Node):
         self.stop = stop or StopFlag()
         self.params = declare_validated(
             self, PARAMS, read_only=("policy", "algo", "bag_path", "deterministic", "policy_sha256", "vecnormalize",
-                                     "seed"))
+                                     "seed", "reproducible"))
         p = self.params
         import torch  # after the parameter checks: bad input fails without the slow import
 
@@ -160,6 +166,9 @@ class ExpertNode(Node):
         self._recorded: set[int] = set()  # episodes whose step 0 was recorded
         self._complete: list[int] = []  # recorded episodes that reached a terminal state
         self._summaries: set[int] = set()
+        self._reproducible = bool(p["reproducible"])
+        # reproducible mode: episode -> its (topic, CDR, log time) messages, written in episode order
+        self._pending: dict[int, list[tuple[str, bytes, int]]] = {}
         self._finishing_since: float | None = None
         self.actions_sent = 0
         self.states_recorded = 0
@@ -184,13 +193,13 @@ class ExpertNode(Node):
         self._last_key = key
         if self._finishing_since is not None:
             return
-        now = time.time_ns()
+        now = msg.stamp_ns if self._reproducible else time.time_ns()
         if msg.step == 0 and self._recording is None:
             self._recording = msg.episode
             self._recorded.add(msg.episode)
         recording = self._recording == msg.episode
         if recording:
-            self.writer.write_cdr(STATE_TOPIC, raw, now)
+            self._write(msg.episode, STATE_TOPIC, raw, now)
             self.states_recorded += 1
         elif msg.step > 0 and not self._recorded:
             self.get_logger().info(f"joined episode {msg.episode} at step {msg.step}: recording starts with the "
@@ -198,6 +207,7 @@ class ExpertNode(Node):
         if msg.terminated or msg.truncated:
             if recording:
                 self._complete.append(msg.episode)
+                self._write_finished_episodes()
                 self._recording = None
                 self.get_logger().info(f"episode {msg.episode}: {msg.step} steps "
                                        f"({len(self._complete)}/{self.params['n_episodes']})")
@@ -214,15 +224,36 @@ class ExpertNode(Node):
         self._answered = (key, cdr)
         self.actions_sent += 1
         if recording:
-            self.writer.write_cdr(ACTION_TOPIC, cdr, now)
+            self._write(msg.episode, ACTION_TOPIC, cdr, now)
             self.actions_recorded += 1
 
     def on_episode(self, raw: bytes) -> None:
         msg = deserialize_message(raw, EpisodeSummary)
         if msg.episode in self._recorded and msg.episode not in self._summaries and self.writer is not None:
-            self.writer.write_cdr(EPISODE_TOPIC, raw, time.time_ns())
+            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self._write(msg.episode, EPISODE_TOPIC, raw, stamp if self._reproducible else time.time_ns())
             self._summaries.add(msg.episode)
+            self._write_finished_episodes()
             self._check_finished()
+
+    def _write(self, episode: int, topic: str, raw: bytes, log_time_ns: int) -> None:
+        if self._reproducible:
+            self._pending.setdefault(episode, []).append((topic, bytes(raw), log_time_ns))
+        else:
+            self.writer.write_cdr(topic, raw, log_time_ns)
+
+    def _write_finished_episodes(self, *, all_pending: bool = False) -> None:
+        """Reproducible mode: writes buffered episodes in episode order, one flushed chunk each.
+
+        An episode is written once its terminal state and its summary are in (they arrive on two
+        topics in either order); ``all_pending`` writes the rest too (shutdown).
+        """
+        while self._pending:
+            episode = min(self._pending)
+            if not all_pending and (episode not in self._summaries or episode not in self._complete):
+                return
+            self.writer.write_many(self._pending.pop(episode))
+            self.writer.flush()
 
     def _accept_task(self, msg: StateHead) -> bool:
         """First state: check the policy against the task, then create the bag. False = stop (exit 2)."""
@@ -243,10 +274,12 @@ class ExpertNode(Node):
 
         names = task_settings(env_id).get("state_names", []) if env_id in known_tasks() else []
         p = self.params
-        writer = BagWriter(p["bag_path"], custom_data={
+        # Reproducible bags are chunked per episode, not by the wall-clock flush timer.
+        writer = BagWriter(p["bag_path"], flush_every_s=0.0 if self._reproducible else 1.0, custom_data={
             "env_id": env_id, "state_names": json.dumps(names), "recorded_by": "feature4irl_ros expert node",
             "policy": str(p["policy"]), "policy_sha256": sha256_of(Path(p["policy"])),
             "deterministic": json.dumps(bool(p["deterministic"])), "seed": str(p["seed"]),
+            "reproducible": json.dumps(self._reproducible),
         })
         writer.add_topic(STATE_TOPIC, "EnvState")
         writer.add_topic(ACTION_TOPIC, "Action")
@@ -268,6 +301,8 @@ class ExpertNode(Node):
     def close(self) -> None:
         """Finalises the bag (idempotent) and logs the totals."""
         if self.writer is not None:
+            if not self.writer.closed:
+                self._write_finished_episodes(all_pending=True)
             self.writer.close()
         self.get_logger().info(
             f"sent {self.actions_sent} actions; recorded {self.states_recorded} states, {self.actions_recorded} "

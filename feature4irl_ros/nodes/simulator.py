@@ -52,11 +52,25 @@ PARAMS = (
               validator=_nonempty),
     ParamSpec("seed", 0, "episode i is reset with seed + i", minimum=0),
     ParamSpec("max_episodes", 0, "exit 0 after this many finished episodes (0 = unlimited)", minimum=0),
+    ParamSpec("stamp_clock", "ros", "header stamps: 'ros' = the node clock (wall time, or /clock with "
+              "use_sim_time); 'simulated' = 0 at start, one env time step per step and per reset (bags "
+              "recorded with it are reproducible byte for byte)", choices=("ros", "simulated")),
     ParamSpec("real_time_rate", 0.0, "at most this many steps per second, for watching (0 = as fast as the "
               "lockstep allows)", minimum=0.0),
     ParamSpec("republish_period_s", 0.25, "re-send the current state when no action answered it for this long "
               "(start-up handshake)", minimum=0.01, maximum=60.0),
 )
+
+
+def env_time_step_s(env: gym.Env) -> float:
+    """Simulated seconds per step: the task's ``dt`` (or CartPole's ``tau``), else 1 / render_fps, else 0.01."""
+    unwrapped = env.unwrapped
+    for name in ("dt", "tau"):
+        value = getattr(unwrapped, name, None)
+        if isinstance(value, (int, float)) and value > 0:
+            return float(value)
+    fps = (env.metadata or {}).get("render_fps")
+    return 1.0 / float(fps) if isinstance(fps, (int, float)) and fps > 0 else 0.01
 
 
 class SimulatorNode(Node):
@@ -65,11 +79,13 @@ class SimulatorNode(Node):
     def __init__(self, stop: StopFlag | None = None) -> None:
         super().__init__("simulator")
         self.stop = stop or StopFlag()
-        self.params = declare_validated(self, PARAMS, read_only=("env_id", "seed"))
+        self.params = declare_validated(self, PARAMS, read_only=("env_id", "seed", "stamp_clock"))
         self.env_id: str = self.params["env_id"]
         self.env = _make_env(self.env_id)
         space = self.env.observation_space
         self.state_dim = int(np.prod(space.shape))  # type: ignore[arg-type]
+        self.step_ns = round(env_time_step_s(self.env) * 1e9)
+        self._simulated_clock = self.params["stamp_clock"] == "simulated"
         self._env_bytes = self.env_id.encode()
         self.state_pub = self.create_publisher(EnvState, "/sim/state", STATE_QOS)
         self.episode_pub = self.create_publisher(EpisodeSummary, "/demo/episode", EPISODE_QOS)
@@ -115,7 +131,7 @@ class SimulatorNode(Node):
         if self.step > 0:
             self.learned_return += learned
         self._last_state = encode_env_state(
-            stamp_ns=self.get_clock().now().nanoseconds, env_id=self._env_bytes, episode=self.episode,
+            stamp_ns=self._stamp_ns(), env_id=self._env_bytes, episode=self.episode,
             step=self.step, observation=observation.tolist(), action=action, reward=float(reward),
             reset_seed=self.reset_seed, terminated=terminated, truncated=truncated, learned_reward=learned,
             feature_set_id=self._feature_set_id if self._theta is not None else b"",
@@ -156,6 +172,12 @@ class SimulatorNode(Node):
         if terminated or truncated:
             self._end_episode(bool(terminated), bool(truncated))
 
+    def _stamp_ns(self) -> int:
+        """Header stamp of the current state: the node clock, or simulated time (steps + resets) × dt."""
+        if self._simulated_clock:
+            return (self.total_steps + self.episode) * self.step_ns
+        return int(self.get_clock().now().nanoseconds)
+
     def _reject(self, msg: ActionHead, why: str) -> None:
         self.rejected_actions += 1
         self.get_logger().warning(f"rejected action for episode {msg.episode} step {msg.step}: {why}",
@@ -190,7 +212,8 @@ class SimulatorNode(Node):
 
     def _end_episode(self, terminated: bool, truncated: bool) -> None:
         summary = EpisodeSummary()
-        summary.header.stamp = self.get_clock().now().to_msg()
+        stamp = self._stamp_ns()
+        summary.header.stamp.sec, summary.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
         summary.env_id = self.env_id
         summary.episode = self.episode
         summary.length = self.step

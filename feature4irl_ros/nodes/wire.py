@@ -26,6 +26,7 @@ class StateHead(NamedTuple):
     observation: tuple[float, ...]
     terminated: bool
     truncated: bool
+    stamp_ns: int = 0  # header stamp, ns
 
 
 class ActionHead(NamedTuple):
@@ -83,7 +84,8 @@ def decode_state_head(cdr: bytes) -> StateHead:
         terminated, truncated = struct.unpack_from("??", cdr, 4 + pos)
     except struct.error as error:
         raise WireError(f"truncated EnvState: {error}") from error
-    return StateHead(env_id, episode, step, observation, terminated, truncated)
+    sec, nanosec = struct.unpack_from(e + "iI", cdr, 4)
+    return StateHead(env_id, episode, step, observation, terminated, truncated, sec * 1_000_000_000 + nanosec)
 
 
 def decode_action_head(cdr: bytes) -> ActionHead:
