@@ -5,28 +5,29 @@ rosbag2_bagfile_information:
     deterministic: 'false'
     env_id: Acrobot-v1
     feature4irl_version: 0.1.0
-    policy: /work/main/bags/experts/Acrobot-v1/policy.zip
+    policy: bags/experts/Acrobot-v1/policy.zip
     policy_sha256: 
-      1dc347df2b4ea02425a0b900748491e936d8557a80de86c9cfad22383b402b35
+      490c368907a03a3fa87dde1cfb0d6a27f530b495f088919550da84361ef1a869
     recorded_by: feature4irl_ros expert node
+    reproducible: 'true'
     seed: '0'
     state_names: '["cos_theta1", "sin_theta1", "cos_theta2", "sin_theta2", "theta1_dot",
       "theta2_dot"]'
   duration:
-    nanoseconds: 5288980794
+    nanoseconds: 1579400000000
   files:
   - duration:
-      nanoseconds: 5288980794
+      nanoseconds: 1579400000000
     message_count: 15796
     path: Acrobot-v1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797141686333891846
+      nanoseconds_since_epoch: 0
   message_count: 15796
   relative_file_paths:
   - Acrobot-v1.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797141686333891846
+    nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 7898

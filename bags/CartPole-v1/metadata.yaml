@@ -5,27 +5,28 @@ rosbag2_bagfile_information:
     deterministic: 'false'
     env_id: CartPole-v1
     feature4irl_version: 0.1.0
-    policy: /work/main/bags/experts/CartPole-v1/policy.zip
+    policy: bags/experts/CartPole-v1/policy.zip
     policy_sha256: 
-      16da7b6daa1208c5c47a600e9003109eb6259ea19fd5ec394191f44c70b08b48
+      556203ca720d4599ecb534e97c3b7013b0e75210338a8f78511c58ffebe7c4a5
     recorded_by: feature4irl_ros expert node
+    reproducible: 'true'
     seed: '0'
     state_names: '["x", "x_dot", "theta", "theta_dot"]'
   duration:
-    nanoseconds: 97972068418
+    nanoseconds: 2003980000000
   files:
   - duration:
-      nanoseconds: 97972068418
+      nanoseconds: 2003980000000
     message_count: 200400
     path: CartPole-v1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797141509902667998
+      nanoseconds_since_epoch: 0
   message_count: 200400
   relative_file_paths:
   - CartPole-v1.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797141509902667998
+    nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 100200

@@ -5,27 +5,28 @@ rosbag2_bagfile_information:
     deterministic: 'false'
     env_id: Pendulum-v1
     feature4irl_version: 0.1.0
-    policy: /work/main/bags/experts/Pendulum-v1/policy.zip
+    policy: bags/experts/Pendulum-v1/policy.zip
     policy_sha256: 
-      e5bb1583779b50a556c626247b15d0f6d2013499bae718c30ee06b3e367f3e41
+      7b2aba02b46296a5758ebcc683cb9177acc70ccb5ef00139a6f6cd7d9bb7661d
     recorded_by: feature4irl_ros expert node
+    reproducible: 'true'
     seed: '0'
     state_names: '["cos_theta", "sin_theta", "theta_dot"]'
   duration:
-    nanoseconds: 21464268224
+    nanoseconds: 2009950000000
   files:
   - duration:
-      nanoseconds: 21464268224
+      nanoseconds: 2009950000000
     message_count: 80400
     path: Pendulum-v1.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797141616112457023
+      nanoseconds_since_epoch: 0
   message_count: 80400
   relative_file_paths:
   - Pendulum-v1.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797141616112457023
+    nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 40200
