@@ -41,6 +41,15 @@ def test_local_backend_runs_the_grid_and_writes_results(tmp_path: Path) -> None:
         return sorted(json.dumps(r, sort_keys=True) for r in rows)
 
     assert canonical(again) == canonical(results)
+    # a cell whose stored settings no longer match the task table is run again, not reused
+    cell = tmp_path / "cells" / "CartPole-v1-linear-seed0.json"
+    stale = json.loads(cell.read_text())
+    assert stale["config"]["learner"]["algo_kwargs"]["n_steps"] == 64  # the task table's learner_kwargs
+    stale["config"]["learner"]["algo_kwargs"]["n_steps"] = 2048
+    stale["true_return_mean"] = -1.0
+    cell.write_text(json.dumps(stale))
+    rerun = run_grid(_two_runs()[:1], tmp_path, backend="local", workers=1)
+    assert rerun[0]["true_return_mean"] != -1.0 and rerun[0]["config"]["learner"]["algo_kwargs"]["n_steps"] == 64
 
 
 @pytest.mark.slow

@@ -76,3 +76,20 @@ def test_shipped_bag_was_recorded_reproducibly_with_the_shipped_expert(env_id: s
     assert custom["policy_sha256"] == MANIFEST[env_id]["expert_sha256"]
     # nothing to unpickle beside the policy: normalisation statistics are JSON
     assert not list((BAGS / "experts" / env_id).glob("*.pkl"))
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED))
+def test_shipped_bag_file_order_is_canonical(env_id: str) -> None:
+    """Each episode is states/actions in step order, then its summary (what makes regeneration byte-equal)."""
+    from mcap.reader import make_reader
+
+    with open(BAGS / env_id / f"{env_id}.mcap", "rb") as handle:
+        order = [(channel.topic, message.log_time)
+                 for _, channel, message in make_reader(handle).iter_messages(log_time_order=False)]
+    summaries = [i for i, (topic, _) in enumerate(order) if topic == "/demo/episode"]
+    assert len(summaries) == SHIPPED[env_id]
+    for i in summaries:
+        assert order[i - 1] == ("/sim/state", order[i][1])  # right after its episode's terminal state
+        assert i + 1 == len(order) or order[i + 1][0] == "/sim/state"
+    times = [t for _, t in order]
+    assert times == sorted(times)

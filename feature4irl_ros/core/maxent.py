@@ -117,10 +117,10 @@ class IrlConfig:
     @classmethod
     def from_task(cls, env_id: str, **overrides: Any) -> IrlConfig:
         """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) and the task's
-        ``feature_scaling`` of ``env_id``, plus overrides."""
+        ``feature_scaling`` and ``feature_gamma`` of ``env_id``, plus overrides."""
         irl = task_settings(env_id)["irl"]
-        values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling")
-                  if key in irl}
+        values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling",
+                                            "feature_gamma") if key in irl}
         values.update(overrides)
         return cls(**values)
 
@@ -224,16 +224,6 @@ class MaxEntIRL:
                  stop: threading.Event | None = None) -> None:
         self.env_id = env_id
         self.irl = irl or IrlConfig.from_task(env_id)
-        if demos.state_dim != features.state_dim:
-            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
-                             f"{features.state_dim}: select features on these demonstrations")
-        base = features
-        if self.irl.feature_scaling == "expert_std":
-            base = ScaledFeatures(features, expert_feature_scale(features, demos.all_states()))
-        self.features: FeatureFunction = with_constant(base) if self.irl.add_constant else base
-        # θ_internal / unit_scale = θ in the given features' units (the constant keeps scale 1)
-        scale = base.scale if isinstance(base, ScaledFeatures) else np.ones(len(tuple(base.names)))
-        self.unit_scale = np.concatenate([scale, np.ones(len(tuple(self.features.names)) - len(scale))])
         self.demos = demos
         self.seed = int(seed)
         self.learner = learner or LearnerConfig.from_task(env_id)
@@ -248,7 +238,17 @@ class MaxEntIRL:
         finally:
             env.close()
         check_features_fit(features, int(obs_shape[0]) if obs_shape else -1)
+        if demos.state_dim != features.state_dim:
+            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
+                             f"{features.state_dim}: select features on these demonstrations")
         check_disjoint_from_eval(demos)
+        base = features
+        if self.irl.feature_scaling == "expert_std":
+            base = ScaledFeatures(features, expert_feature_scale(features, demos.all_states()))
+        self.features: FeatureFunction = with_constant(base) if self.irl.add_constant else base
+        # θ_internal / unit_scale = θ in the given features' units (the constant keeps scale 1)
+        scale = base.scale if isinstance(base, ScaledFeatures) else np.ones(len(tuple(base.names)))
+        self.unit_scale = np.concatenate([scale, np.ones(len(tuple(self.features.names)) - len(scale))])
 
     def in_feature_units(self, theta: FloatArray) -> FloatArray:
         """θ of the (possibly scaled) loop features → weights of the given features (+ "1")."""

@@ -169,6 +169,7 @@ class ExpertNode(Node):
         self._reproducible = bool(p["reproducible"])
         # reproducible mode: episode -> its (topic, CDR, log time) messages, written in episode order
         self._pending: dict[int, list[tuple[str, bytes, int]]] = {}
+        self._pending_summary: dict[int, tuple[str, bytes, int]] = {}
         self._finishing_since: float | None = None
         self.actions_sent = 0
         self.states_recorded = 0
@@ -231,7 +232,10 @@ class ExpertNode(Node):
         msg = deserialize_message(raw, EpisodeSummary)
         if msg.episode in self._recorded and msg.episode not in self._summaries and self.writer is not None:
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            self._write(msg.episode, EPISODE_TOPIC, raw, stamp if self._reproducible else time.time_ns())
+            if self._reproducible:  # may arrive before the episode's terminal state: written after it
+                self._pending_summary[msg.episode] = (EPISODE_TOPIC, bytes(raw), stamp)
+            else:
+                self.writer.write_cdr(EPISODE_TOPIC, raw, time.time_ns())
             self._summaries.add(msg.episode)
             self._write_finished_episodes()
             self._check_finished()
@@ -252,7 +256,9 @@ class ExpertNode(Node):
             episode = min(self._pending)
             if not all_pending and (episode not in self._summaries or episode not in self._complete):
                 return
-            self.writer.write_many(self._pending.pop(episode))
+            messages = self._pending.pop(episode)
+            summary = self._pending_summary.pop(episode, None)
+            self.writer.write_many(messages + ([summary] if summary is not None else []))
             self.writer.flush()
 
     def _accept_task(self, msg: StateHead) -> bool:
