@@ -113,22 +113,27 @@ def write_readme(manifest: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def regenerate_task(env_id: str, root: Path) -> dict[str, float]:
+def regenerate_task(env_id: str, root: Path, *, record_only: bool = False) -> dict[str, float]:
     """Trains the expert and records the bag of ``env_id`` under ``root/bags``; wall seconds of each part.
 
     Runs with ``root`` as working directory so the paths recorded in the bag are the shipped ones.
+    ``record_only`` keeps the expert in ``root/bags/experts`` (copied from the shipped one when missing).
     """
     cli = str(Path(sys.executable).parent / "feature4irl")
     expert_dir, bag = Path("bags") / "experts" / env_id, Path("bags") / env_id
-    for folder in (bag, expert_dir):  # no stale file of an earlier format survives beside the new ones
-        shutil.rmtree(root / folder, ignore_errors=True)
-    times = {}
-    for part, argv in (
+    shutil.rmtree(root / bag, ignore_errors=True)
+    if record_only and not (root / expert_dir).exists():
+        shutil.copytree(BAGS / "experts" / env_id, root / expert_dir)
+    elif not record_only:  # no stale file of an earlier format survives beside the new ones
+        shutil.rmtree(root / expert_dir, ignore_errors=True)
+    parts = [] if record_only else [
         ("train", [cli, "train-expert", "--env", env_id, "--seed", str(RECORD_SEED), "--no-progress",
-                   "--out", str(expert_dir)]),
-        ("record", [cli, "record", "--env", env_id, "--episodes", str(SHIPPED[env_id]), "--seed", str(RECORD_SEED),
-                    "--policy", str(expert_dir / "policy.zip"), "--out", str(bag)]),
-    ):
+                   "--out", str(expert_dir)])]
+    parts.append(("record", [cli, "record", "--env", env_id, "--episodes", str(SHIPPED[env_id]),
+                             "--seed", str(RECORD_SEED), "--policy", str(expert_dir / "policy.zip"),
+                             "--out", str(bag)]))
+    times = {}
+    for part, argv in parts:
         start = time.perf_counter()
         done = subprocess.run(argv, cwd=root, capture_output=True, text=True)
         times[part] = time.perf_counter() - start
@@ -138,10 +143,10 @@ def regenerate_task(env_id: str, root: Path) -> dict[str, float]:
     return times
 
 
-def compare_with_shipped(env_id: str, root: Path) -> dict[str, bool]:
+def compare_with_shipped(env_id: str, root: Path, *, bags_only: bool = False) -> dict[str, bool]:
     """``{file: identical?}`` for the expert files and bag files regenerated under ``root/bags``."""
     result = {}
-    for folder in (Path("experts") / env_id, Path(env_id)):
+    for folder in ([] if bags_only else [Path("experts") / env_id]) + [Path(env_id)]:
         shipped = BAGS / folder
         for path in sorted(shipped.iterdir()):
             if path.name == "stats.json":
@@ -163,7 +168,8 @@ def _regenerate(args: argparse.Namespace) -> int:
         (root / "bags" / "experts").mkdir(parents=True)
     start = time.perf_counter()
     with ThreadPoolExecutor(max_workers=max(1, min(args.jobs, len(tasks)))) as pool:
-        times = dict(zip(tasks, pool.map(lambda env_id: regenerate_task(env_id, root), tasks), strict=True))
+        times = dict(zip(tasks, pool.map(lambda env_id: regenerate_task(env_id, root, record_only=args.record_only),
+                                         tasks), strict=True))
     print(f"jobs={args.jobs}")
     for env_id, parts in times.items():
         for part, seconds in parts.items():
@@ -173,7 +179,7 @@ def _regenerate(args: argparse.Namespace) -> int:
         return _write_manifest()
     identical = True
     for env_id in tasks:
-        for name, same in compare_with_shipped(env_id, root).items():
+        for name, same in compare_with_shipped(env_id, root, bags_only=args.record_only).items():
             print(f"identical[{name}]={same}")
             identical &= same
     print(f"all_identical={identical}")
@@ -196,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
     regen.add_argument("tasks", nargs="*", help=f"task ids (default: all of {', '.join(SHIPPED)})")
     regen.add_argument("--check", action="store_true",
                        help=f"regenerate in {CHECK_ROOT.relative_to(REPO)}/, compare checksums with the shipped files")
+    regen.add_argument("--record-only", action="store_true",
+                       help="keep the shipped experts, re-record the bags only")
     regen.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="tasks regenerated side by side")
     args = parser.parse_args(argv)
     if args.command == "regenerate":

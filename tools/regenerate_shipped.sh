@@ -4,7 +4,7 @@
 #   bash tools/regenerate_shipped.sh [TASK ...]           regenerate in place
 #   bash tools/regenerate_shipped.sh --check [TASK ...]   regenerate in build/regenerate-check/ and compare
 #                                                         every file's SHA-256 with the shipped one (exit 1 if any differs)
-# --jobs N runs N tasks side by side (default: the number of CPUs).
+# --jobs N runs N tasks side by side (default: the number of CPUs); --record-only keeps the experts.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$repo/tools/setup.sh"
