@@ -21,8 +21,9 @@ def test_state_and_action_heads_match_rclpy_serialisation() -> None:
                        action=[2.5 * i for i in range(n_act)], reward=1.5, learned_reward=float("nan"),
                        feature_set_id=fs_id, reset_seed=-3, terminated=term, truncated=trunc)
         msg.header.frame_id = frame
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 1_700_000_123, 456_789_012
         head = decode_state_head(serialize_message(msg))
-        assert head == (env_id, 7, 123_456, tuple(msg.observation), term, trunc)
+        assert head == (env_id, 7, 123_456, tuple(msg.observation), term, trunc, 1_700_000_123_456_789_012)
     for frame, n in itertools.product(["", "ab", "abc", "abcde"], [0, 1, 2, 5]):
         action = Action(episode=3, step=9, data=[float(i) for i in range(n)])
         action.header.frame_id = frame
