@@ -5,13 +5,15 @@ simulator:
     env_id: CartPole-v1
     seed: 0
     max_episodes: 0
+    stamp_clock: ros          # simulated: stamps from the env's time step (reproducible bags)
     real_time_rate: 0.0
 expert:
   ros__parameters:
     policy: bags/experts/CartPole-v1/policy.zip
     n_episodes: 10
     bag_path: runs/demo_bag
-    deterministic: false
+    deterministic: false      # the default is true; sampled actions give more varied demonstrations
+    reproducible: false       # true (with stamp_clock: simulated): same seeds, same bag bytes
 selector:
   ros__parameters:
     bags: [bags/CartPole-v1]
