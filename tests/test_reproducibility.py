@@ -85,3 +85,18 @@ def test_wall_clock_recording_differs_between_runs(tmp_path: Path) -> None:
                               timeout_s=120, reproducible=False)
         digests.append(sha256_of(bag / "demos.mcap"))
     assert digests[0] != digests[1]
+
+
+def test_bad_observation_statistics_are_refused_with_the_fix(tmp_path: Path) -> None:
+    from feature4irl_ros.core.experts import train_expert
+
+    train_expert("CartPole-v1", seed=0, total_timesteps=256).save(tmp_path)
+    stats = tmp_path / "obs_rms.json"
+    for content, match in ((json.dumps({"mean": [0.0] * 3, "var": [1.0] * 3}), "shape"),
+                           (json.dumps({"mean": [0.0, float("nan"), 0.0, 0.0], "var": [1.0] * 4}), "finite"),
+                           ("{not json", "unreadable")):
+        stats.write_text(content)
+        with pytest.raises(ValueError, match=match):
+            ExpertPolicy.load(tmp_path / "policy.zip")
+    with pytest.raises(FileNotFoundError, match=r"obs_rms\.json"):
+        ExpertPolicy.load(tmp_path / "policy.zip", obs_rms_path=tmp_path / "missing.json")

@@ -184,6 +184,13 @@ class ExpertPolicy:
         except (ValueError, KeyError, TypeError) as error:
             raise ValueError(f"observation statistics '{rms_path}' are unreadable ({error}): regenerate them with "
                              "feature4irl train-expert") from error
+        obs_shape = model.observation_space.shape if model.observation_space is not None else None
+        if obs_shape is None or obs_rms.mean.shape != obs_shape or obs_rms.var.shape != obs_shape \
+                or not (np.all(np.isfinite(obs_rms.mean)) and np.all(np.isfinite(obs_rms.var))) \
+                or np.any(obs_rms.var < 0):
+            raise ValueError(f"observation statistics '{rms_path}' need finite mean and var >= 0 of shape "
+                             f"{obs_shape} (the policy's observations), got mean {obs_rms.mean.shape}, var "
+                             f"{obs_rms.var.shape}: pass the {OBS_STATS_FILE} written with this policy")
         return cls(model, obs_rms, float(stats.get("clip_obs", 10.0)), float(stats.get("epsilon", 1e-8)))
 
 
