@@ -29,10 +29,10 @@ SHIPPED = {"Pendulum-v1": 200, "CartPole-v1": 200, "Acrobot-v1": 100}
 RECORD_SEED = 0
 # Measured by `python -m feature4irl_ros.shipping regenerate` (its name=value lines); see bags/README.md.
 REGENERATION_TIMES = (
-    "Regeneration time (`--jobs 3`, the three tasks side by side on the 2-core machine while 2-3 IRL",
-    "benchmarks also ran, 2026-12-13): 17 min 21 s and 22 min 7 s for two full runs; per task train + record:",
-    "Pendulum-v1 1005-1291 s + 36 s, CartPole-v1 95-185 s + 128-224 s, Acrobot-v1 775-1096 s + 25-39 s.",
-    "`--record-only` (keep the experts) takes the record part alone.",
+    "Regeneration time (`--jobs 3`, the three tasks side by side on the 2-core machine, 2026-12-13):",
+    "10 min 53 s with the machine otherwise idle (Pendulum-v1 624 s + 28 s, CartPole-v1 101 s + 96 s,",
+    "Acrobot-v1 487 s + 13 s, train + record), 17-22 min while IRL benchmarks ran beside it. `--record-only`",
+    "(keep the experts): about 1 min. The last `--check` found all ten files identical.",
 )
 
 
