@@ -72,9 +72,14 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
 
     listener = _Listener(rclpy_context)
     bag = tmp_path / "bag"
-    sim, sim_log = _start("simulator", "env_id:=CartPole-v1", "seed:=3", log_dir=tmp_path)
     expert, expert_log = _start("expert", f"policy:={tiny_policy}", f"policy_sha256:={sha256_of(tiny_policy)}",
                                 f"n_episodes:={N_EPISODES}", f"bag_path:={bag}", log_dir=tmp_path)
+    # The tiny policy's episodes take well under a second: the listener must have discovered the expert's
+    # Action publisher before the simulator starts the lockstep, or it would miss the actions (VOLATILE).
+    assert listener.spin_until(lambda: listener.node.count_publishers("/sim/action") >= 1, 60), \
+        expert_log.read_text()
+    listener.spin_until(lambda: False, 0.5)
+    sim, sim_log = _start("simulator", "env_id:=CartPole-v1", "seed:=3", log_dir=tmp_path)
     try:
         assert expert.wait(timeout=120) == 0, expert_log.read_text()
         listener.spin_until(lambda: False, 1.0)  # drain what is still in flight
