@@ -48,16 +48,22 @@ def test_a_different_seed_gives_a_different_policy(tmp_path: Path) -> None:
     assert sha256_of(tmp_path / "0" / "policy.zip") != sha256_of(tmp_path / "1" / "policy.zip")
 
 
-@pytest.mark.slow
-def test_recording_twice_gives_identical_bag_bytes(tmp_path: Path) -> None:
+def _record_twice(tmp_path: Path, *, episodes: int, reproducible: bool) -> list[Path]:
+    """Records the same tiny CartPole policy and seed twice through the ROS graph; the two bag folders."""
     policy = train_tiny_cartpole_policy(tmp_path / "policy.zip")
     bags = []
     for run in ("a", "b"):
         bag = tmp_path / run / "demos"
-        record_demonstrations(env_id="CartPole-v1", policy=policy, policy_sha256=sha256_of(policy), episodes=6,
-                              seed=11, bag=bag, env=private_ros_env(), log_dir=tmp_path / run / "logs",
-                              timeout_s=120)
+        record_demonstrations(env_id="CartPole-v1", policy=policy, policy_sha256=sha256_of(policy),
+                              episodes=episodes, seed=11, bag=bag, env=private_ros_env(),
+                              log_dir=tmp_path / run / "logs", timeout_s=120, reproducible=reproducible)
         bags.append(bag)
+    return bags
+
+
+@pytest.mark.slow
+def test_recording_twice_gives_identical_bag_bytes(tmp_path: Path) -> None:
+    bags = _record_twice(tmp_path, episodes=6, reproducible=True)
     files = sorted(p.name for p in bags[0].iterdir())
     assert files == ["demos.mcap", "metadata.yaml"]
     for name in files:
@@ -76,15 +82,8 @@ def test_recording_twice_gives_identical_bag_bytes(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_wall_clock_recording_differs_between_runs(tmp_path: Path) -> None:
     """The check above can fail: without simulated stamps two recordings of the same seeds differ."""
-    policy = train_tiny_cartpole_policy(tmp_path / "policy.zip")
-    digests = []
-    for run in ("a", "b"):
-        bag = tmp_path / run / "demos"
-        record_demonstrations(env_id="CartPole-v1", policy=policy, policy_sha256=sha256_of(policy), episodes=2,
-                              seed=11, bag=bag, env=private_ros_env(), log_dir=tmp_path / run / "logs",
-                              timeout_s=120, reproducible=False)
-        digests.append(sha256_of(bag / "demos.mcap"))
-    assert digests[0] != digests[1]
+    first, second = _record_twice(tmp_path, episodes=2, reproducible=False)
+    assert sha256_of(first / "demos.mcap") != sha256_of(second / "demos.mcap")
 
 
 def test_bad_observation_statistics_are_refused_with_the_fix(tmp_path: Path) -> None:
