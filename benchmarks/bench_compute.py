@@ -1,11 +1,16 @@
 """Compute to reach the task threshold: the paper's IRL configuration vs this project's default.
 
-Both runs use the same shipped demonstrations, the same automatically selected features (+ the
-constant feature), the same θ update and seed; they differ only in how the policy is retrained:
+Both runs use the same shipped demonstrations, the same automatically selected features, the same
+θ update (α 0.2, decay 0.97), policy-learner hyperparameters and seed. They differ in the loop:
 
-- paper: a fresh policy every epoch, trained for Table I's timesteps per epoch (1e5 CartPole,
-  5e5 Acrobot, 8e4 Pendulum);
-- ours: warm-start (continue one policy), ``--ours-timesteps`` per epoch (default 10k).
+- paper (``--paper-loop published``, default): Algorithm 1 as published — a fresh policy every epoch,
+  trained for Table I's timesteps per epoch (1e5 CartPole, 5e5 Acrobot, 8e4 Pendulum), learner
+  reward θᵀφ with no constant feature and no bound on θ, feature expectations as plain sums;
+- paper (``--paper-loop fixed``): the same retraining schedule but with this project's loop fixes
+  (constant feature, reward θᵀφ / max(1, ‖θ‖), the task table's feature discount), which isolates
+  the effect of warm-starting alone;
+- ours: this project's default loop — warm-start (continue one policy), ``--ours-timesteps`` per epoch
+  (default 10k), constant feature, bounded reward, the task table's feature discount.
 
 After every epoch the policy is evaluated with the true reward on the 10 held-out test seeds (only
 to decide when the threshold is crossed; IRL never sees the true reward). A run stops at the first
@@ -19,6 +24,7 @@ If the paper configuration hits its cap first, ``paper_env_steps`` is a lower bo
 from __future__ import annotations
 
 import argparse
+import sys
 import tempfile
 import threading
 import time
@@ -37,17 +43,28 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def run_until_threshold(env_id: str, features: Any, demos: Any, *, seed: int, retrain: str, timesteps: int,
-                        max_epochs: int, threshold: float, max_wall_s: float) -> dict[str, Any]:
+                        max_epochs: int, threshold: float, max_wall_s: float,
+                        published: bool = False) -> dict[str, Any]:
+    """Run MaxEnt IRL until the deterministic test return on the held-out seeds reaches ``threshold``.
+
+    ``published``: Algorithm 1 as in the paper (no constant feature, unbounded θᵀφ, plain sums).
+    Returns env steps, wall seconds, epochs and the per-epoch test returns."""
+    loop: dict[str, Any] = ({"add_constant": False, "normalize_reward": False, "feature_gamma": None,
+                             "feature_scaling": "none"}
+                            if published else {})
     stop = threading.Event()
     reached: list[EpochStats] = []
 
     def on_epoch(stats: EpochStats) -> None:
+        print(f"[{retrain}] epoch {stats.epoch}: test return {stats.eval_return_mean:.1f}, "
+              f"{stats.env_steps} env steps, {stats.wall_s:.0f} s", file=sys.stderr, flush=True)
         if stats.eval_return_mean >= threshold and not reached:
             reached.append(stats)
             stop.set()
 
     irl = MaxEntIRL(env_id, features, demos, seed=seed,
-                    irl=IrlConfig.from_task(env_id, epochs=max_epochs, eval_episodes=10, max_wall_s=max_wall_s),
+                    irl=IrlConfig.from_task(env_id, epochs=max_epochs, eval_episodes=10, max_wall_s=max_wall_s,
+                                            **loop),
                     learner=LearnerConfig.from_task(env_id, retrain=retrain, timesteps_per_epoch=timesteps),
                     on_epoch=on_epoch, stop=stop, run_dir=Path(tempfile.mkdtemp(prefix=f"bench-compute-{retrain}-")))
     start = time.perf_counter()
@@ -63,14 +80,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--env", default="CartPole-v1")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--ours-timesteps", type=int, default=10_000)
+    parser.add_argument("--ours-timesteps", type=int, default=None,
+                        help="our env steps per epoch (default: the task table's experiments.full value)")
     parser.add_argument("--ours-max-epochs", type=int, default=30)
-    parser.add_argument("--paper-max-epochs", type=int, default=4, help="cap of the paper configuration")
-    parser.add_argument("--max-wall-s", type=float, default=1200.0, help="wall cap of each run")
+    parser.add_argument("--paper-max-epochs", type=int, default=25, help="cap of the paper configuration")
+    parser.add_argument("--paper-loop", choices=("published", "fixed"), default="published",
+                        help="published: Algorithm 1 as in the paper; fixed: with this project's loop fixes")
+    parser.add_argument("--max-wall-s", type=float, default=1200.0, help="wall cap of our run")
+    parser.add_argument("--paper-max-wall-s", type=float, default=7200.0, help="wall cap of the paper run")
     args = parser.parse_args()
     torch.set_num_threads(1)
     settings = task_settings(args.env)
     threshold = float(settings["threshold"])
+    if args.ours_timesteps is None:
+        args.ours_timesteps = int(settings["experiments"]["full"]["timesteps_per_epoch"])
     demos = read_demonstrations(REPO / "bags" / args.env)
     features = baseline_feature_set("proposed", args.env, demos=demos, seed=args.seed)
     ours = run_until_threshold(args.env, features, demos, seed=args.seed, retrain="warm",
@@ -78,11 +101,15 @@ def main() -> None:
                                max_wall_s=args.max_wall_s)
     paper = run_until_threshold(args.env, features, demos, seed=args.seed, retrain="fresh",
                                 timesteps=int(settings["irl"]["paper_timesteps_per_epoch"]),
-                                max_epochs=args.paper_max_epochs, threshold=threshold, max_wall_s=args.max_wall_s)
+                                max_epochs=args.paper_max_epochs, threshold=threshold,
+                                max_wall_s=args.paper_max_wall_s, published=args.paper_loop == "published")
     print(f"env={args.env}")
     print(f"seed={args.seed}")
     print(f"threshold={threshold}")
     print(f"features={','.join(features.names)}")
+    print(f"paper_loop={args.paper_loop}")
+    print(f"paper_timesteps_per_epoch={settings['irl']['paper_timesteps_per_epoch']}")
+    print(f"ours_timesteps_per_epoch={args.ours_timesteps}")
     for name, run in (("paper", paper), ("ours", ours)):
         print(f"{name}_env_steps={run['env_steps']}")
         print(f"{name}_wall_s={run['wall_s']:.1f}")

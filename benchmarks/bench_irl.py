@@ -21,7 +21,7 @@ from feature4irl_ros.core.baselines import BASELINES, baseline_feature_set
 from feature4irl_ros.core.evaluation import collect_episodes, evaluate_policy, model_policy, plot_history
 from feature4irl_ros.core.experts import cached_expert
 from feature4irl_ros.core.learners import RETRAIN_MODES, LearnerConfig
-from feature4irl_ros.core.maxent import FEATURE_SCALINGS, STEP_RULES, EpochStats, IrlConfig, MaxEntIRL
+from feature4irl_ros.core.maxent import FEATURE_SCALINGS, STEP_RULES, THETA_INITS, EpochStats, IrlConfig, MaxEntIRL
 from feature4irl_ros.core.tasks import task_settings
 
 
@@ -51,6 +51,8 @@ def main() -> None:
                         help="discount of the feature expectations (default: the task table's, else plain sums)")
     parser.add_argument("--feature-scaling", default=None, choices=FEATURE_SCALINGS,
                         help="default: the task table's irl.feature_scaling")
+    parser.add_argument("--theta-init", default=None, choices=THETA_INITS,
+                        help="default: the task table's irl.theta_init, else uniform")
     parser.add_argument("--plot", type=Path, default=None, help="write return/distance per epoch to this PNG")
     parser.add_argument("--verbose", action="store_true", help="one line per epoch on stderr")
     args = parser.parse_args()
@@ -78,6 +80,7 @@ def main() -> None:
                                      stop_rel_gap=args.stop_rel_gap, final_policy=args.final_policy,
                                      **({"feature_scaling": args.feature_scaling} if args.feature_scaling else {}),
                                      **({"feature_gamma": args.feature_gamma} if args.feature_gamma else {}),
+                                     **({"theta_init": args.theta_init} if args.theta_init else {}),
                                      **({"epochs": args.epochs} if args.epochs else {}))
     learner = LearnerConfig.from_task(args.env, timesteps_per_epoch=args.timesteps, retrain=args.retrain,
                                       **({"algo_kwargs": args.learner_kwargs} if args.learner_kwargs else {}))
@@ -118,6 +121,7 @@ def main() -> None:
         "timesteps_per_epoch": args.timesteps, "retrain": args.retrain,
         "feature_scaling": irl_config.feature_scaling,
         "feature_gamma": irl_config.feature_gamma,
+        "theta_init": irl_config.theta_init,
         "learner_algo_kwargs": json.dumps(dict(learner.algo_kwargs), sort_keys=True),
     }
     for name, value in figures.items():

@@ -92,6 +92,25 @@ def config_record(spec: RunSpec) -> dict[str, Any]:
     return json.loads(json.dumps({"irl": dataclasses.asdict(irl), "learner": learner.to_dict()}))
 
 
+def config_matches(stored: dict[str, Any] | None, current: dict[str, Any]) -> bool:
+    """Whether a cached cell's config equals ``current``; a setting the cell predates counts as equal
+    while it holds its default value (the cell then ran the same loop)."""
+    from feature4irl_ros.core.learners import LearnerConfig
+    from feature4irl_ros.core.maxent import IrlConfig
+
+    if stored is None or set(stored) != set(current):
+        return False
+    defaults = json.loads(json.dumps({"irl": dataclasses.asdict(IrlConfig()), "learner": LearnerConfig().to_dict()}))
+    for section, values in current.items():
+        old = stored[section]
+        if any(key not in values for key in old):
+            return False
+        for key, value in values.items():
+            if old.get(key, defaults.get(section, {}).get(key, object())) != value:
+                return False
+    return True
+
+
 def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """Runs one grid cell (in a worker process): IRL, then true-reward evaluation on the test seeds."""
     import torch
@@ -139,7 +158,7 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
     for spec in specs:
         done = cells / f"{spec.name}.json"
         cached = json.loads(done.read_text()) if done.exists() else None
-        if cached is not None and cached.get("config") == config_record(spec):
+        if cached is not None and config_matches(cached.get("config"), config_record(spec)):
             results.append(cached)
         else:
             if cached is not None:  # the task table changed since: its old checkpoints cannot be resumed

@@ -7,7 +7,15 @@ from pathlib import Path
 
 import pytest
 
-from feature4irl_ros.experiments import RunSpec, markdown_table, run_grid, summarise, write_results
+from feature4irl_ros.experiments import (
+    RunSpec,
+    config_matches,
+    config_record,
+    markdown_table,
+    run_grid,
+    summarise,
+    write_results,
+)
 
 TINY = {"epochs": 1, "timesteps_per_epoch": 256, "num_rollouts": 2}
 
@@ -63,3 +71,22 @@ def test_ray_backend_runs_the_grid_on_a_local_instance(tmp_path: Path) -> None:
 def test_unknown_backend_is_a_clear_error(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown backend 'dask'"):
         run_grid(_two_runs(), tmp_path, backend="dask")
+
+
+def test_a_cached_cell_matches_only_while_its_settings_do() -> None:
+    current = config_record(RunSpec("Acrobot-v1", "proposed", 0, **TINY))
+    assert config_matches(current, current)
+    # a cell written before theta_init existed ran the default (uniform) init: still a match
+    current["irl"]["theta_init"] = "uniform"
+    older = json.loads(json.dumps(current))
+    del older["irl"]["theta_init"]
+    assert config_matches(older, current)
+    as_zero = json.loads(json.dumps(current))
+    as_zero["irl"]["theta_init"] = "zero"
+    assert not config_matches(older, as_zero)
+    changed = json.loads(json.dumps(current))
+    changed["learner"]["algo_kwargs"]["n_steps"] += 1
+    assert not config_matches(changed, current)
+    removed_now = json.loads(json.dumps(current))
+    removed_now["irl"]["obsolete_setting"] = 1
+    assert not config_matches(removed_now, current) and not config_matches(None, current)

@@ -213,3 +213,16 @@ def test_expert_std_scaling_learns_on_scaled_features_and_reports_original_units
     np.testing.assert_allclose(np.array(first.theta) * np.append(spread, 1.0), internal + 0.2 * np.array(first.gap))
     with pytest.raises(ValueError, match="feature_scaling"):
         IrlConfig(feature_scaling="minmax")
+
+
+def test_zero_theta_init_trains_the_first_epoch_on_a_zero_reward() -> None:
+    fs = FeatureSet.from_names(CARTPOLE_NAMES, state_dim=4, env_id="CartPole-v1")
+    irl = MaxEntIRL("CartPole-v1", fs, _cartpole_demos(), seed=7,
+                    irl=IrlConfig.from_task("CartPole-v1", epochs=1, theta_init="zero", **TINY_IRL),
+                    learner=LearnerConfig.from_task("CartPole-v1", **TINY_PPO))
+    first = irl.run().history[0]
+    np.testing.assert_array_equal(first.theta_before, np.zeros(5))
+    assert first.learned_return_mean == 0.0  # the learner saw reward 0 at every step
+    np.testing.assert_allclose(first.theta, 0.2 * np.array(first.gap))  # the first step is α·(μ_e − μ_a)
+    with pytest.raises(ValueError, match="theta_init"):
+        IrlConfig(theta_init="normal")

@@ -143,10 +143,11 @@ def test_variable_lengths_need_per_step_means() -> None:
 def test_selection_is_deterministic() -> None:
     demos = planted_demos()
     for kwargs in ({}, {"basis": "polynomial+rbf+fourier", "normalization": "zscore", "k": 3}):
-        first = select_features(demos, seed=5, n_reference=500, **kwargs)
-        second = select_features(demos, seed=5, n_reference=500, **kwargs)
+        # exact_up_to=None: the seeded 500-state reference subset, not the exact KDE
+        first = select_features(demos, seed=5, n_reference=500, exact_up_to=None, **kwargs)
+        second = select_features(demos, seed=5, n_reference=500, exact_up_to=None, **kwargs)
         assert first.to_json() == second.to_json() and first.id == second.id
-        assert select_features(demos, seed=6, n_reference=500, **kwargs).metadata["seed"] == 6
+        assert select_features(demos, seed=6, n_reference=500, exact_up_to=None, **kwargs).metadata["seed"] == 6
 
 
 def test_selected_feature_set_evaluates_the_ranked_candidates() -> None:
@@ -161,10 +162,21 @@ def test_selected_feature_set_evaluates_the_ranked_candidates() -> None:
 def test_approximate_kde_keeps_the_exact_ranking() -> None:
     demos = planted_demos(n=60, lengths=(80, 120), seed=7)
     exact = rank_candidates(demos, n_reference=None, max_scored_states=None)
-    approx = rank_candidates(demos, n_reference=1500, max_scored_states=2000)
+    approx = rank_candidates(demos, n_reference=1500, max_scored_states=2000, exact_up_to=None)
     assert approx.labels.n_reference == 1500 and approx.labels.scored_rows.shape[0] <= 2000 + len(demos)
     assert spearmanr(approx.labels.labels, exact.labels.labels)[0] >= 0.95
     assert set(approx.ranking.order[:2]) == set(exact.ranking.order[:2])  # s0², s1² are symmetric
+
+
+def test_small_demonstration_sets_use_the_exact_kde_whatever_the_seed() -> None:
+    demos = planted_demos(n=30, lengths=(50, 50), seed=3)  # 1,500 states
+    exact = rank_candidates(demos, n_reference=None, max_scored_states=None)
+    for seed in (0, 1):
+        small = rank_candidates(demos, n_reference=200, max_scored_states=300, seed=seed)
+        assert small.labels.n_reference == demos.total_states
+        np.testing.assert_array_equal(small.labels.labels, exact.labels.labels)
+    subset = rank_candidates(demos, n_reference=200, max_scored_states=300, exact_up_to=1000)
+    assert subset.labels.n_reference == 200  # above the limit the seeded subset is used
 
 
 def test_scored_positions_cover_every_episode() -> None:

@@ -54,6 +54,7 @@ from feature4irl_ros.core.tasks import make_env, task_settings
 FloatArray = NDArray[np.float64]
 STEP_RULES = ("raw", "relative")
 FEATURE_SCALINGS = ("none", "expert_std")
+THETA_INITS = ("uniform", "zero")
 # Tags of the seed streams derived from the run seed (one stream per use, so they never coincide).
 _THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
 
@@ -80,7 +81,9 @@ class IrlConfig:
     the given features. ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained
     on) of the epoch whose rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can
     drift away from a matched policy in later epochs (measured on CartPole); ``"last"`` returns the
-    last epoch's.
+    last epoch's. ``theta_init``: ``"uniform"`` θ ~ U[-1, 1] from the run seed (the paper) or
+    ``"zero"`` (the first epoch trains on a zero reward, so its rollouts are those of an untrained
+    policy and the first step points from them towards the expert).
     """
 
     epochs: int = 100
@@ -99,8 +102,11 @@ class IrlConfig:
     max_wall_s: float | None = None
     final_policy: str = "best_gap"
     feature_scaling: str = "none"
+    theta_init: str = "uniform"
 
     def __post_init__(self) -> None:
+        if self.theta_init not in THETA_INITS:
+            raise ValueError(f"unknown theta_init '{self.theta_init}': choose one of {', '.join(THETA_INITS)}")
         if self.feature_scaling not in FEATURE_SCALINGS:
             raise ValueError(f"unknown feature_scaling '{self.feature_scaling}': choose one of "
                              f"{', '.join(FEATURE_SCALINGS)}")
@@ -120,7 +126,7 @@ class IrlConfig:
         ``feature_scaling`` and ``feature_gamma`` of ``env_id``, plus overrides."""
         irl = task_settings(env_id)["irl"]
         values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling",
-                                            "feature_gamma") if key in irl}
+                                            "feature_gamma", "theta_init") if key in irl}
         values.update(overrides)
         return cls(**values)
 
@@ -264,7 +270,9 @@ class MaxEntIRL:
                 "demo_states": self.demos.total_states}
 
     def initial_theta(self) -> FloatArray:
-        """θ ~ U[-1, 1]^k from the run seed."""
+        """θ ~ U[-1, 1]^k from the run seed, or zeros (``IrlConfig.theta_init``); shape (k,)."""
+        if self.irl.theta_init == "zero":
+            return np.zeros(len(self.features.names))
         rng = np.random.default_rng(train_seeds(self.seed, _THETA)[0])
         return rng.uniform(-1.0, 1.0, size=len(self.features.names))
 

@@ -30,6 +30,9 @@ DENSITY_SPACES = ("states", "candidates")
 DEFAULT_BANDWIDTH = 1.0
 DEFAULT_N_REFERENCE = 2000
 DEFAULT_MAX_SCORED = 20000
+# Up to this many demonstration states the exact KDE costs under a second, so it is used instead of
+# the seeded subset (whose draw changed the Acrobot-v1 set for one seed of five, docs/selection.md).
+DEFAULT_EXACT_UP_TO = 10000
 
 
 class SelectionError(ValueError):
@@ -59,6 +62,7 @@ def rank_candidates(
     aggregate: str = "mean",
     n_reference: int | None = DEFAULT_N_REFERENCE,
     max_scored_states: int | None = DEFAULT_MAX_SCORED,
+    exact_up_to: int | None = DEFAULT_EXACT_UP_TO,
     n_rbf: int = 10,
     rbf_width: float | None = None,
     n_fourier: int = 10,
@@ -76,6 +80,8 @@ def rank_candidates(
     if density_space not in DENSITY_SPACES:
         raise SelectionError(f"density_space '{density_space}' unknown: use one of {', '.join(DENSITY_SPACES)}")
     states = demos.all_states()
+    if exact_up_to is not None and len(states) <= exact_up_to:
+        n_reference = max_scored_states = None
     norm = normalization if isinstance(normalization, Normalization) else Normalization.fit(states, normalization)
     if norm.state_dim != demos.state_dim:
         raise SelectionError(f"normalization is for {norm.state_dim} entries, states have {demos.state_dim}")
@@ -115,6 +121,7 @@ def select_features(
     aggregate: str = "mean",
     n_reference: int | None = DEFAULT_N_REFERENCE,
     max_scored_states: int | None = DEFAULT_MAX_SCORED,
+    exact_up_to: int | None = DEFAULT_EXACT_UP_TO,
     n_rbf: int = 10,
     rbf_width: float | None = None,
     n_fourier: int = 10,
@@ -135,6 +142,7 @@ def select_features(
     density_space: "states" (standardised states) or "candidates" (standardised candidate features).
     aggregate: "mean" (per-step means of features and log-density) or "sum" (the paper's sums).
     n_reference, max_scored_states: KDE approximation budget; None for the exact KDE.
+    exact_up_to: the exact KDE whenever the demonstrations hold at most this many states (None: never).
     seed: seeds the KDE reference subset, random bases and CV folds; same inputs + seed -> same FeatureSet.
     env_id: label stored in the FeatureSet (default: ``demos.env_id``).
     """
@@ -144,8 +152,8 @@ def select_features(
         result = rank_candidates(
             demos, basis=basis, degree=degree, include_constant=include_constant, normalization=normalization,
             bandwidth=bandwidth, density_space=density_space, aggregate=aggregate, n_reference=n_reference,
-            max_scored_states=max_scored_states, n_rbf=n_rbf, rbf_width=rbf_width, n_fourier=n_fourier,
-            fourier_lengthscale=fourier_lengthscale, seed=seed,
+            max_scored_states=max_scored_states, exact_up_to=exact_up_to, n_rbf=n_rbf, rbf_width=rbf_width,
+            n_fourier=n_fourier, fourier_lengthscale=fourier_lengthscale, seed=seed,
         )
         ranking = result.ranking
         n_candidates = result.basis.n_outputs
