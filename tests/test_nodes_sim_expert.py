@@ -372,6 +372,14 @@ def test_vecnormalize_statistics_are_applied_when_acting(tmp_path: Path, cartpol
     bad.write_bytes(__import__("pickle").dumps([1, 2, 3]))
     with pytest.raises(ExpertError, match="VecNormalize"):
         load_policy(str(cartpole_policy), algo="ppo", sha256="", vecnormalize=str(bad))
+    # statistics of the wrong size or with NaN are refused like a bad obs_rms.json, naming the file
+    for name, mean in (("wrong_size.pkl", [0.0] * 3), ("nan.pkl", [0.0, float("nan"), 0.0, 0.0])):
+        broken = tmp_path / name
+        broken.write_bytes(__import__("pickle").dumps({"mean": mean, "var": [1.0] * len(mean)}))
+        with pytest.raises(ExpertError, match=rf"{name}.*shape \(4,\)"):
+            load_policy(str(cartpole_policy), algo="ppo", sha256="", vecnormalize=str(broken))
+    with pytest.raises(ExpertError, match=r"missing\.pkl' not found"):
+        load_policy(str(cartpole_policy), algo="ppo", sha256="", vecnormalize=str(tmp_path / "missing.pkl"))
 
 
 def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any) -> None:

@@ -184,14 +184,23 @@ class ExpertPolicy:
         except (ValueError, KeyError, TypeError) as error:
             raise ValueError(f"observation statistics '{rms_path}' are unreadable ({error}): regenerate them with "
                              "feature4irl train-expert") from error
-        obs_shape = model.observation_space.shape if model.observation_space is not None else None
-        if obs_shape is None or obs_rms.mean.shape != obs_shape or obs_rms.var.shape != obs_shape \
-                or not (np.all(np.isfinite(obs_rms.mean)) and np.all(np.isfinite(obs_rms.var))) \
-                or np.any(obs_rms.var < 0):
-            raise ValueError(f"observation statistics '{rms_path}' need finite mean and var >= 0 of shape "
-                             f"{obs_shape} (the policy's observations), got mean {obs_rms.mean.shape}, var "
-                             f"{obs_rms.var.shape}: pass the {OBS_STATS_FILE} written with this policy")
-        return cls(model, obs_rms, float(stats.get("clip_obs", 10.0)), float(stats.get("epsilon", 1e-8)))
+        policy = cls(model, obs_rms, float(stats.get("clip_obs", 10.0)), float(stats.get("epsilon", 1e-8)))
+        policy.check_obs_stats(str(rms_path))
+        return policy
+
+    def check_obs_stats(self, source: str) -> None:
+        """Raises ValueError unless the observation statistics (from ``source``, named in the message)
+        are finite, var >= 0, and shaped like the policy's observations."""
+        if self.obs_rms is None:
+            return
+        space = self.model.observation_space
+        obs_shape = space.shape if space is not None else None
+        mean, var = np.asarray(self.obs_rms.mean, dtype=np.float64), np.asarray(self.obs_rms.var, dtype=np.float64)
+        if obs_shape is None or mean.shape != obs_shape or var.shape != obs_shape \
+                or not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var))) or np.any(var < 0):
+            raise ValueError(f"observation statistics '{source}' need finite mean and var >= 0 of shape "
+                             f"{obs_shape} (the policy's observations), got mean {mean.shape}, var "
+                             f"{var.shape}: pass the {OBS_STATS_FILE} or VecNormalize file written with this policy")
 
 
 @dataclass

@@ -89,6 +89,9 @@ def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
         return ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None, obs_rms_path=vecnormalize)
     policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
     if vecnormalize:
+        if not Path(vecnormalize).is_file():
+            raise ExpertError(f"vecnormalize file '{vecnormalize}' not found: pass the .pkl written by "
+                              "VecNormalize.save or the obs_rms.json written by train-expert")
         with open(vecnormalize, "rb") as handle:
             stats = pickle.load(handle)  # explicit path only, like the policy itself
         rms = getattr(stats, "obs_rms", None)
@@ -100,6 +103,10 @@ def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
         else:
             raise ExpertError(f"vecnormalize file '{vecnormalize}' holds neither a VecNormalize nor a "
                               "{'mean', 'var'} dict: pass the file written by VecNormalize.save")
+        try:
+            policy.check_obs_stats(vecnormalize)
+        except ValueError as error:
+            raise ExpertError(str(error)) from error
     return policy
 
 
