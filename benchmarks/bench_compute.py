@@ -5,12 +5,14 @@ Both runs use the same shipped demonstrations, the same automatically selected f
 
 - paper (``--paper-loop published``, default): Algorithm 1 as published — a fresh policy every epoch,
   trained for Table I's timesteps per epoch (1e5 CartPole, 5e5 Acrobot, 8e4 Pendulum), learner
-  reward θᵀφ with no constant feature and no bound on θ, feature expectations as plain sums;
-- paper (``--paper-loop fixed``): the same retraining schedule but with this project's loop fixes
-  (constant feature, reward θᵀφ / max(1, ‖θ‖), the task table's feature discount), which isolates
-  the effect of warm-starting alone;
+  reward θᵀφ with no constant feature and no bound on θ, raw features, feature expectations as plain
+  sums, θ ~ U[-1, 1];
+- paper (``--paper-loop fixed``): the same retraining schedule but with this project's loop settings
+  (constant feature, reward θᵀφ / max(1, ‖θ‖), the task table's feature discount, scaling and θ
+  initialisation), which isolates the effect of warm-starting and the shorter epochs;
 - ours: this project's default loop — warm-start (continue one policy), ``--ours-timesteps`` per epoch
-  (default 10k), constant feature, bounded reward, the task table's feature discount.
+  (default: the full grid's), constant feature, bounded reward, and the task table's feature discount,
+  feature scaling and θ initialisation.
 
 After every epoch the policy is evaluated with the true reward on the 10 held-out test seeds (only
 to decide when the threshold is crossed; IRL never sees the true reward). A run stops at the first
@@ -47,10 +49,11 @@ def run_until_threshold(env_id: str, features: Any, demos: Any, *, seed: int, re
                         published: bool = False) -> dict[str, Any]:
     """Run MaxEnt IRL until the deterministic test return on the held-out seeds reaches ``threshold``.
 
-    ``published``: Algorithm 1 as in the paper (no constant feature, unbounded θᵀφ, plain sums).
+    ``published``: Algorithm 1 as in the paper (no constant feature, unbounded θᵀφ on raw features,
+    plain sums, θ ~ U[-1, 1]).
     Returns env steps, wall seconds, epochs and the per-epoch test returns."""
     loop: dict[str, Any] = ({"add_constant": False, "normalize_reward": False, "feature_gamma": None,
-                             "feature_scaling": "none"}
+                             "feature_scaling": "none", "theta_init": "uniform"}
                             if published else {})
     stop = threading.Event()
     reached: list[EpochStats] = []
