@@ -26,10 +26,12 @@ If the paper configuration hits its cap first, ``paper_env_steps`` is a lower bo
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import sys
 import tempfile
 import threading
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +54,7 @@ def run_until_threshold(env_id: str, features: Any, demos: Any, *, seed: int, re
     ``published``: Algorithm 1 as in the paper (no constant feature, unbounded θᵀφ on raw features,
     plain sums, θ ~ U[-1, 1]).
     Returns env steps, wall seconds, epochs and the per-epoch test returns."""
+    torch.set_num_threads(1)
     loop: dict[str, Any] = ({"add_constant": False, "normalize_reward": False, "feature_gamma": None,
                              "feature_scaling": "none", "theta_init": "uniform"}
                             if published else {})
@@ -90,6 +93,7 @@ def main() -> None:
     parser.add_argument("--paper-loop", choices=("published", "fixed"), default="published",
                         help="published: Algorithm 1 as in the paper; fixed: with this project's loop fixes")
     parser.add_argument("--max-wall-s", type=float, default=1200.0, help="wall cap of our run")
+    parser.add_argument("--parallel", action="store_true", help="run both configurations at once (2 processes)")
     parser.add_argument("--paper-max-wall-s", type=float, default=7200.0, help="wall cap of the paper run")
     args = parser.parse_args()
     torch.set_num_threads(1)
@@ -99,13 +103,20 @@ def main() -> None:
         args.ours_timesteps = int(settings["experiments"]["full"]["timesteps_per_epoch"])
     demos = read_demonstrations(REPO / "bags" / args.env)
     features = baseline_feature_set("proposed", args.env, demos=demos, seed=args.seed)
-    ours = run_until_threshold(args.env, features, demos, seed=args.seed, retrain="warm",
-                               timesteps=args.ours_timesteps, max_epochs=args.ours_max_epochs, threshold=threshold,
-                               max_wall_s=args.max_wall_s)
-    paper = run_until_threshold(args.env, features, demos, seed=args.seed, retrain="fresh",
-                                timesteps=int(settings["irl"]["paper_timesteps_per_epoch"]),
-                                max_epochs=args.paper_max_epochs, threshold=threshold,
-                                max_wall_s=args.paper_max_wall_s, published=args.paper_loop == "published")
+    common = {"seed": args.seed, "threshold": threshold}
+    ours_kwargs = {**common, "retrain": "warm", "timesteps": args.ours_timesteps, "max_epochs": args.ours_max_epochs,
+                   "max_wall_s": args.max_wall_s}
+    paper_kwargs = {**common, "retrain": "fresh", "timesteps": int(settings["irl"]["paper_timesteps_per_epoch"]),
+                    "max_epochs": args.paper_max_epochs, "max_wall_s": args.paper_max_wall_s,
+                    "published": args.paper_loop == "published"}
+    if args.parallel:  # two processes, one core each: wall times then include the other run's load
+        with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
+            ours_job = pool.submit(run_until_threshold, args.env, features, demos, **ours_kwargs)
+            paper_job = pool.submit(run_until_threshold, args.env, features, demos, **paper_kwargs)
+            ours, paper = ours_job.result(), paper_job.result()
+    else:
+        ours = run_until_threshold(args.env, features, demos, **ours_kwargs)
+        paper = run_until_threshold(args.env, features, demos, **paper_kwargs)
     print(f"env={args.env}")
     print(f"seed={args.seed}")
     print(f"threshold={threshold}")
