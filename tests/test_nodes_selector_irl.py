@@ -45,6 +45,13 @@ def test_irl_rejects_a_feature_set_of_another_state_size(tmp_path: Path) -> None
     assert not list(run_dir.glob("epoch_*"))
 
 
+def test_irl_rejects_an_unknown_theta_init_at_start_up(tmp_path: Path) -> None:
+    result = _run("irl", f"bags:=['{BAGS / 'CartPole-v1'}']", "theta_init:=normal", f"run_dir:={tmp_path / 'run'}")
+    text = result.stderr + result.stdout
+    assert result.returncode == 2 and "invalid parameter 'theta_init'" in text and "'', uniform, zero" in text, text
+    assert not (tmp_path / "run").exists()
+
+
 def test_irl_with_a_missing_feature_file_exits_2(tmp_path: Path) -> None:
     result = _run("irl", f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={tmp_path / 'none.json'}")
     assert result.returncode == 2

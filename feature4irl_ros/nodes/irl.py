@@ -36,6 +36,12 @@ PARAMS = (
               choices=("warm", "fresh")),
     ParamSpec("learning_rate", 0.0, "θ learning rate α (0 = task table)", minimum=0.0),
     ParamSpec("learning_decay", 0.0, "α decay per epoch (0 = task table)", minimum=0.0, maximum=1.0),
+    ParamSpec("feature_scaling", "", "features as given (none) or divided by their spread over the expert states "
+              "(expert_std); '' = task table", choices=("", "none", "expert_std")),
+    ParamSpec("feature_gamma", 0.0, "discount of the feature expectations, 1 = plain sums (0 = task table)",
+              minimum=0.0, maximum=1.0),
+    ParamSpec("theta_init", "", "initial θ: uniform (U[-1, 1] from the seed) or zero; '' = task table",
+              choices=("", "uniform", "zero")),
     ParamSpec("stop_rel_gap", 0.0, "stop once ‖μ_e − μ_a‖/‖μ_e‖ stays below this for 3 epochs (0 = off)",
               minimum=0.0),
     ParamSpec("max_wall_s", 0.0, "start no epoch that would end after this many seconds (0 = no limit)",
@@ -115,7 +121,8 @@ class IrlNode(Node):
         self._publish_status("loading", 0)
         demos = read_demonstrations(self._bags, state_topic=p["state_topic"] or None)
         irl_overrides: dict[str, Any] = {"num_rollouts": p["num_rollouts"]}
-        for name in ("epochs", "learning_rate", "learning_decay", "stop_rel_gap", "max_wall_s"):
+        for name in ("epochs", "learning_rate", "learning_decay", "stop_rel_gap", "max_wall_s", "feature_scaling",
+                     "feature_gamma", "theta_init"):
             if p[name]:
                 irl_overrides[name] = p[name]
         learner_overrides: dict[str, Any] = {"retrain": p["retrain"]}

@@ -40,7 +40,8 @@ class ParamSpec:
             if problem:
                 return f"'{self.name}' {problem}"
         if self.choices is not None and value not in self.choices:
-            return f"'{self.name}' must be one of {', '.join(self.choices)}, got '{value}'"
+            listed = ", ".join(choice or "''" for choice in self.choices)
+            return f"'{self.name}' must be one of {listed}, got '{value}'"
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             if self.minimum is not None and value < self.minimum:
                 return f"'{self.name}' must be >= {self.minimum}, got {value}"
