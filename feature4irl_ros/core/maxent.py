@@ -123,7 +123,7 @@ class IrlConfig:
     @classmethod
     def from_task(cls, env_id: str, **overrides: Any) -> IrlConfig:
         """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) and the task's
-        ``feature_scaling`` and ``feature_gamma`` of ``env_id``, plus overrides."""
+        ``feature_scaling``, ``feature_gamma`` and ``theta_init`` of ``env_id``, plus overrides."""
         irl = task_settings(env_id)["irl"]
         values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling",
                                             "feature_gamma", "theta_init") if key in irl}
