@@ -7,6 +7,7 @@ simulator:
     max_episodes: 0
     stamp_clock: ros          # simulated: stamps from the env's time step (reproducible bags)
     real_time_rate: 0.0
+    wait_for_subscribers: 0   # 2: hold the first state until the expert and one monitor subscribe
 expert:
   ros__parameters:
     policy: bags/experts/CartPole-v1/policy.zip

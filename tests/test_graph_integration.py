@@ -79,7 +79,10 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
     assert listener.spin_until(lambda: listener.node.count_publishers("/sim/action") >= 1, 60), \
         expert_log.read_text()
     listener.spin_until(lambda: False, 0.5)
-    sim, sim_log = _start("simulator", "env_id:=CartPole-v1", "seed:=3", log_dir=tmp_path)
+    # ... and the simulator's state publisher: it holds its first state until both the expert and this
+    # listener subscribe (wait_for_subscribers), so the listener sees every state
+    sim, sim_log = _start("simulator", "env_id:=CartPole-v1", "seed:=3", "wait_for_subscribers:=2",
+                          log_dir=tmp_path)
     try:
         assert expert.wait(timeout=120) == 0, expert_log.read_text()
         listener.spin_until(lambda: False, 1.0)  # drain what is still in flight

@@ -406,3 +406,29 @@ def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any
     ends = [s for s in graph.states if s.terminated or s.truncated]
     assert [(s.episode, s.reset_seed) for s in ends] == [(0, 9), (1, 10)]
     assert _number(log, r"simulated (\d+) steps") == sum(s.step for s in ends) == len(answered)
+
+
+def test_simulator_holds_its_first_state_until_enough_subscribers(tmp_path: Path, rclpy_context: Any) -> None:
+    from feature4irl_msgs.msg import EnvState
+
+    from feature4irl_ros.nodes.qos import STATE_QOS
+
+    graph = _Graph(rclpy_context)
+    log = tmp_path / "simulator.log"
+    sim = _start("simulator", ["wait_for_subscribers:=2", "republish_period_s:=0.05"], log)
+    second = None
+    try:
+        # one subscriber (this graph): the simulator is up and matched, but sends nothing
+        assert graph.spin_until(lambda: graph.node.count_publishers("/sim/state") >= 1, 60), log.read_text()
+        graph.spin_until(lambda: False, 1.5)
+        assert graph.states == [], "a state was sent before the second subscriber"
+        second = graph.node.create_subscription(EnvState, "/sim/state", lambda _msg: None, STATE_QOS)
+        assert graph.spin_until(lambda: len(graph.states) >= 1, 30), log.read_text()
+        assert (graph.states[0].episode, graph.states[0].step) == (0, 0)
+    finally:
+        rc = _stop(sim)
+        if second is not None:
+            graph.node.destroy_subscription(second)
+        graph.close()
+    assert rc == 0, log.read_text()
+    assert "2 subscriptions of /sim/state matched: starting" in log.read_text()

@@ -57,6 +57,9 @@ PARAMS = (
               "recorded with it are reproducible byte for byte)", choices=("ros", "simulated")),
     ParamSpec("real_time_rate", 0.0, "at most this many steps per second, for watching (0 = as fast as the "
               "lockstep allows)", minimum=0.0),
+    ParamSpec("wait_for_subscribers", 0, "send the first state only once this many subscriptions of /sim/state "
+              "are matched (e.g. 2: the expert and a monitor that must see every state); 0 = do not wait",
+              minimum=0),
     ParamSpec("republish_period_s", 0.25, "re-send the current state when no action answered it for this long "
               "(start-up handshake)", minimum=0.01, maximum=60.0),
 )
@@ -110,6 +113,7 @@ class SimulatorNode(Node):
         self._last_applied: tuple[int, int] | None = None
         self.done = False
         self._next_step_at = 0.0
+        self._waiting_for = int(self.params["wait_for_subscribers"])
         self._reset()
         self.get_logger().info(
             f"simulating {self.env_id} (state size {self.state_dim}, actions {self.env.action_space}); "
@@ -136,11 +140,14 @@ class SimulatorNode(Node):
             reset_seed=self.reset_seed, terminated=terminated, truncated=truncated, learned_reward=learned,
             feature_set_id=self._feature_set_id if self._theta is not None else b"",
         )
-        self.state_pub.publish(self._last_state)
         self._published_at = time.monotonic()
+        if not self._waiting_for:  # before the start, the timer sends the held first state
+            self.state_pub.publish(self._last_state)
 
     def on_action(self, raw: bytes) -> None:
         """Applies the Action (CDR bytes) if it answers the current state; one action, one step."""
+        if self._waiting_for:  # no state was sent yet, so nothing can be answered
+            return
         try:
             msg = decode_action_head(raw)
         except WireError as error:
@@ -236,6 +243,14 @@ class SimulatorNode(Node):
     def _on_timer(self) -> None:
         # Handshake: the current state waited republish_period_s without an answer -> send it again.
         if self.done or self.state_pub.get_subscription_count() == 0:
+            return
+        if self._waiting_for:
+            if self.state_pub.get_subscription_count() < self._waiting_for:
+                return
+            self.get_logger().info(f"{self._waiting_for} subscriptions of /sim/state matched: starting")
+            self._waiting_for = 0
+            self.state_pub.publish(self._last_state)
+            self._published_at = time.monotonic()
             return
         if time.monotonic() - self._published_at >= float(self.params["republish_period_s"]):
             self.state_pub.publish(self._last_state)
