@@ -409,26 +409,40 @@ def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any
 
 
 def test_simulator_holds_its_first_state_until_enough_subscribers(tmp_path: Path, rclpy_context: Any) -> None:
+    import rclpy
     from feature4irl_msgs.msg import EnvState
+    from rclpy.executors import SingleThreadedExecutor
 
     from feature4irl_ros.nodes.qos import STATE_QOS
 
-    graph = _Graph(rclpy_context)
+    # a topic of its own (remapped), so subscriptions other tests' nodes leave behind are not counted
+    topic = "/hold_test/sim/state"
+    node = rclpy.create_node("hold_test", context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    states: list[Any] = []
+    node.create_subscription(EnvState, topic, states.append, STATE_QOS)
+
+    def spin_until(condition: Callable[[], bool], timeout: float) -> bool:
+        deadline = time.monotonic() + timeout
+        while not condition() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        return condition()
+
     log = tmp_path / "simulator.log"
-    sim = _start("simulator", ["wait_for_subscribers:=2", "republish_period_s:=0.05"], log)
-    second = None
+    sim = _start("simulator", ["wait_for_subscribers:=2", "republish_period_s:=0.05"], log,
+                     remaps=[f"/sim/state:={topic}"])
     try:
-        # one subscriber (this graph): the simulator is up and matched, but sends nothing
-        assert graph.spin_until(lambda: graph.node.count_publishers("/sim/state") >= 1, 60), log.read_text()
-        graph.spin_until(lambda: False, 1.5)
-        assert graph.states == [], "a state was sent before the second subscriber"
-        second = graph.node.create_subscription(EnvState, "/sim/state", lambda _msg: None, STATE_QOS)
-        assert graph.spin_until(lambda: len(graph.states) >= 1, 30), log.read_text()
-        assert (graph.states[0].episode, graph.states[0].step) == (0, 0)
+        # one subscriber: the simulator is up and matched, but sends nothing
+        assert spin_until(lambda: node.count_publishers(topic) >= 1, 60), log.read_text()
+        spin_until(lambda: False, 1.5)
+        assert states == [], "a state was sent before the second subscriber"
+        node.create_subscription(EnvState, topic, lambda _msg: None, STATE_QOS)
+        assert spin_until(lambda: len(states) >= 1, 30), log.read_text()
+        assert (states[0].episode, states[0].step) == (0, 0)
     finally:
         rc = _stop(sim)
-        if second is not None:
-            graph.node.destroy_subscription(second)
-        graph.close()
+        executor.shutdown()
+        node.destroy_node()
     assert rc == 0, log.read_text()
-    assert "2 subscriptions of /sim/state matched: starting" in log.read_text()
+    assert f"2 subscriptions of {topic} matched: starting" in log.read_text()

@@ -247,7 +247,8 @@ class SimulatorNode(Node):
         if self._waiting_for:
             if self.state_pub.get_subscription_count() < self._waiting_for:
                 return
-            self.get_logger().info(f"{self._waiting_for} subscriptions of /sim/state matched: starting")
+            topic = self.state_pub.topic_name
+            self.get_logger().info(f"{self._waiting_for} subscriptions of {topic} matched: starting")
             self._waiting_for = 0
             self.state_pub.publish(self._last_state)
             self._published_at = time.monotonic()

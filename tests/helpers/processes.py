@@ -11,9 +11,10 @@ from pathlib import Path
 VENV_BIN = Path(sys.executable).parent
 
 
-def start_node(name: str, params: Iterable[str], log: Path) -> subprocess.Popen[bytes]:
-    """``.venv/bin/<name> --ros-args -p <param> ...`` with stdout+stderr in ``log``."""
-    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)]]
+def start_node(name: str, params: Iterable[str], log: Path, remaps: Iterable[str] = ()) -> subprocess.Popen[bytes]:
+    """``.venv/bin/<name> --ros-args -p <param> ... -r <from:=to> ...`` with stdout+stderr in ``log``."""
+    argv = [str(VENV_BIN / name), "--ros-args", *[x for p in params for x in ("-p", p)],
+            *[x for r in remaps for x in ("-r", r)]]
     return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT)
 
 
