@@ -431,7 +431,7 @@ def test_simulator_holds_its_first_state_until_enough_subscribers(tmp_path: Path
 
     log = tmp_path / "simulator.log"
     sim = _start("simulator", ["wait_for_subscribers:=2", "republish_period_s:=0.05"], log,
-                     remaps=[f"/sim/state:={topic}"])
+                 remaps=[f"/sim/state:={topic}"])
     try:
         # one subscriber: the simulator is up and matched, but sends nothing
         assert spin_until(lambda: node.count_publishers(topic) >= 1, 60), log.read_text()
