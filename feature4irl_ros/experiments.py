@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings
 
 REPO = Path(__file__).resolve().parents[1]
@@ -101,14 +102,7 @@ def config_matches(stored: dict[str, Any] | None, current: dict[str, Any]) -> bo
     if stored is None or set(stored) != set(current):
         return False
     defaults = json.loads(json.dumps({"irl": dataclasses.asdict(IrlConfig()), "learner": LearnerConfig().to_dict()}))
-    for section, values in current.items():
-        old = stored[section]
-        if any(key not in values for key in old):
-            return False
-        for key, value in values.items():
-            if old.get(key, defaults.get(section, {}).get(key, object())) != value:
-                return False
-    return True
+    return matches_with_defaults(stored, current, defaults)
 
 
 def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:

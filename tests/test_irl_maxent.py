@@ -141,6 +141,22 @@ def test_resume_refuses_a_different_run(tmp_path: Path) -> None:
         _irl(tmp_path / "run", 2).run()
 
 
+def test_resume_accepts_a_checkpoint_that_predates_a_default_setting(tmp_path: Path) -> None:
+    _irl(tmp_path / "run", 1).run()
+    spec_path = tmp_path / "run" / "run.json"
+    spec = json.loads(spec_path.read_text())
+    assert spec["irl"]["theta_init"] == "uniform"  # CartPole runs the default init
+    del spec["irl"]["theta_init"]  # as written before theta_init existed
+    spec_path.write_text(json.dumps(spec))
+    resumed = _irl(tmp_path / "run", 2).run(resume=True)
+    assert [h.epoch for h in resumed.history] == [1, 2]
+    spec = json.loads(spec_path.read_text())
+    spec["irl"]["theta_init"] = "zero"  # a checkpoint that really ran another init
+    spec_path.write_text(json.dumps(spec))
+    with pytest.raises(CheckpointError, match=r"different run \(differs in \['irl'\]\)"):
+        _irl(tmp_path / "run", 3).run(resume=True)
+
+
 class _NanAfterArmed:
     """Real features that turn NaN once ``armed`` is set (a fault in the middle of a run)."""
 

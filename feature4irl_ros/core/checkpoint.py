@@ -28,6 +28,8 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from feature4irl_ros.core.spec_compare import differing_keys, matches_with_defaults
+
 
 class CheckpointError(ValueError):
     """A run directory that cannot be resumed (other run, damaged files); the message names the fix."""
@@ -80,15 +82,21 @@ class RunDirectory:
     def __init__(self, path: Path | str) -> None:
         self.path = Path(path)
 
-    def init(self, run_spec: dict[str, Any], *, resume: bool) -> None:
-        """Create the directory (``run.json``), or check a resumed run is the same run."""
+    def init(self, run_spec: dict[str, Any], *, resume: bool, defaults: dict[str, Any] | None = None) -> None:
+        """Create the directory (``run.json``), or check a resumed run is the same run.
+
+        ``defaults`` (shaped like ``run_spec``) lets a checkpoint written before a setting existed be
+        resumed while that setting holds its default value.
+        """
         self.path.mkdir(parents=True, exist_ok=True)
         spec_path = self.path / "run.json"
         text = json.dumps(run_spec, indent=2, sort_keys=True)
         if spec_path.exists():
             old = json.loads(spec_path.read_text())
-            if resume and old != json.loads(text):
-                changed = sorted(k for k in set(old) | set(run_spec) if old.get(k) != run_spec.get(k))
+            current = json.loads(text)
+            known = json.loads(json.dumps(defaults or {}))
+            if resume and not matches_with_defaults(old, current, known):
+                changed = differing_keys(old, current, known)
                 raise CheckpointError(f"run directory {self.path} holds a different run (differs in {changed}): "
                                       "resume with the same settings or use a new directory")
             if not resume and self.latest_epoch() is not None:

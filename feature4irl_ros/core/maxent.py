@@ -269,6 +269,11 @@ class MaxEntIRL:
                 "learner": self.learner.to_dict(), "demo_episodes": len(self.demos),
                 "demo_states": self.demos.total_states}
 
+    @staticmethod
+    def run_spec_defaults() -> dict[str, Any]:
+        """Default values of the settings in ``run_spec`` (a checkpoint that predates one ran with it)."""
+        return {"irl": dataclasses.asdict(IrlConfig()), "learner": LearnerConfig().to_dict()}
+
     def initial_theta(self) -> FloatArray:
         """θ ~ U[-1, 1]^k from the run seed, or zeros (``IrlConfig.theta_init``); shape (k,)."""
         if self.irl.theta_init == "zero":
@@ -296,7 +301,7 @@ class MaxEntIRL:
         model: BaseAlgorithm | None = None
         first_epoch, env_steps, wall_offset = 1, 0, 0.0
         if self.run_dir is not None:
-            self.run_dir.init(self.run_spec(), resume=resume)
+            self.run_dir.init(self.run_spec(), resume=resume, defaults=self.run_spec_defaults())
             if resume and self.run_dir.latest_epoch() is not None:
                 ckpt = self.run_dir.load()
                 theta = np.array(ckpt.state["theta"], dtype=np.float64)
