@@ -37,23 +37,27 @@ class FeatureFunction(Protocol):
     def __call__(self, states: np.ndarray) -> np.ndarray: ...
 
 
-class WithConstant:
+class _WrappedFeatures:
+    """Holds the wrapped feature function ``base``; the state size is always the base's."""
+
+    def __init__(self, features: FeatureFunction) -> None:
+        self.base = features
+
+    @property
+    def state_dim(self) -> int:
+        return int(self.base.state_dim)
+
+
+class WithConstant(_WrappedFeatures):
     """``φ`` followed by the constant feature ``"1"``: lets θ learn a per-step survival bonus or step penalty.
 
     Without it, feature matching on tasks that end early (CartPole, Acrobot) can settle on a reward
     whose sign makes ending the episode optimal (measured: ~9-step CartPole episodes for every epoch).
     """
 
-    def __init__(self, features: FeatureFunction) -> None:
-        self.base = features
-
     @property
     def names(self) -> tuple[str, ...]:
         return (*tuple(self.base.names), "1")
-
-    @property
-    def state_dim(self) -> int:
-        return int(self.base.state_dim)
 
     @property
     def id(self) -> str:
@@ -64,7 +68,7 @@ class WithConstant:
         return np.concatenate([phi, np.ones((phi.shape[0], 1))], axis=1)
 
 
-class ScaledFeatures:
+class ScaledFeatures(_WrappedFeatures):
     """``φ_i / σ_i``: features in units of their spread ``σ`` ``(k,)`` over the expert states.
 
     Raw polynomial features differ by orders of magnitude (Acrobot: ω₂² has σ ≈ 35, the constant 1);
@@ -78,16 +82,12 @@ class ScaledFeatures:
         if scale.shape != (len(tuple(features.names)),) or not np.all(np.isfinite(scale)) or np.any(scale <= 0):
             raise RewardModelError(f"feature scales must be {len(tuple(features.names))} positive finite numbers, "
                                    f"got {scale.tolist()}")
-        self.base = features
+        super().__init__(features)
         self.scale = scale
 
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(self.base.names)
-
-    @property
-    def state_dim(self) -> int:
-        return int(self.base.state_dim)
 
     @property
     def id(self) -> str:
