@@ -408,6 +408,34 @@ def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any
     assert _number(log, r"simulated (\d+) steps") == sum(s.step for s in ends) == len(answered)
 
 
+def test_real_time_rate_spaces_the_steps(tmp_path: Path, rclpy_context: Any) -> None:
+    rate = 40.0
+    graph = _Graph(rclpy_context)
+    log = tmp_path / "simulator.log"
+    sim = _start("simulator", ["max_episodes:=2", "seed:=9", f"real_time_rate:={rate}"], log)
+    try:
+        answered: set[tuple[int, int]] = set()
+
+        def drive() -> bool:  # answer at once: without pacing a step would follow within milliseconds
+            for state in graph.states:
+                key = (state.episode, state.step)
+                if key not in answered and not (state.terminated or state.truncated):
+                    answered.add(key)
+                    graph.act(state, 1.0)
+            return sim.poll() is not None
+
+        assert graph.spin_until(drive, 60), log.read_text()
+    finally:
+        rc = _stop(sim)
+        graph.close()
+    assert rc == 0, log.read_text()
+    stamp = {(s.episode, s.step): s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec for s in graph.states}
+    gaps = [stamp[(e, t)] - stamp[(e, t - 1)] for (e, t) in stamp if t >= 2 and (e, t - 1) in stamp]
+    assert len(gaps) >= 10, sorted(stamp)
+    assert min(gaps) >= 0.9 / rate, gaps  # never faster than the rate (10 % for timer and stamp jitter)
+    assert float(np.median(gaps)) <= 3.0 / rate, gaps  # and paced, not stalled
+
+
 def test_simulator_holds_its_first_state_until_enough_subscribers(tmp_path: Path, rclpy_context: Any) -> None:
     import rclpy
     from feature4irl_msgs.msg import EnvState
