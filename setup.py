@@ -22,7 +22,7 @@ setup(
     maintainer_email="maintainers@feature4irl.dev",
     description="Automated feature selection for inverse reinforcement learning as ROS 2 nodes.",
     license="MIT",
-    tests_require=["pytest"],
+    extras_require={"test": ["pytest"]},
     python_requires=">=3.10",
     entry_points={
         "console_scripts": [
