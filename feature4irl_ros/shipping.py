@@ -33,6 +33,12 @@ REGENERATION_TIMES = (
     "10 min 53 s with the machine otherwise idle (Pendulum-v1 624 s + 28 s, CartPole-v1 101 s + 96 s,",
     "Acrobot-v1 487 s + 13 s, train + record), 17-22 min while IRL benchmarks ran beside it. `--record-only`",
     "(keep the experts): about 1 min. The last `--check` found all ten files identical.",
+    "On another CPU (2026-12-15, an Intel Xeon with AVX-512 FP16, same pinned packages) the bytes did not",
+    "all hold: training CartPole-v1 gave other weights (largest difference 0.8, still 500 ± 0 on its",
+    "evaluation), and `--check --record-only` with the shipped experts found the CartPole-v1 and Acrobot-v1",
+    "bags identical but the Pendulum-v1 .mcap not (SAC's continuous actions round differently: 27,107 of",
+    "40,000 actions differ, by at most 7.5e-4; states by at most 6.1e-5; mean return equal to 1e-7).",
+    "The shipped files are the reference; a check on other hardware tells how close it comes.",
 )
 
 
