@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+import select
 import signal
 import subprocess
 import sys
@@ -75,6 +76,20 @@ def test_domain_is_isolated(ros_domain_id: int) -> None:
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
 
 
+def _read_until(child: subprocess.Popen[str], marker: str, timeout: float) -> str:
+    """What ``child`` wrote to stdout until ``marker`` appeared (or the timeout, or its exit)."""
+    assert child.stdout is not None
+    fd, text = child.stdout.fileno(), ""
+    deadline = time.monotonic() + timeout
+    while marker not in text and time.monotonic() < deadline:
+        if select.select([fd], [], [], 0.1)[0]:
+            chunk = os.read(fd, 65536)  # unbuffered: nothing is left behind in a Python buffer
+            if not chunk:
+                break
+            text += chunk.decode(errors="replace")
+    return text
+
+
 def test_every_message_crosses_processes_over_dds(rclpy_context) -> None:
     """A child process publishes each type; this process receives each with every field intact."""
     import rclpy
@@ -97,10 +112,18 @@ def test_every_message_crosses_processes_over_dds(rclpy_context) -> None:
         while len(received) < len(ALL_MESSAGES) and time.monotonic() < deadline and child.poll() is None:
             executor.spin_once(timeout_sec=0.1)
         executor.shutdown()
+        # the last message can arrive before the child's publish() returns: interrupt it only once it
+        # says it is done, so the test checks delivery, not a SIGINT in the middle of publishing
+        said = _read_until(child, "published", timeout=20)
     finally:
         child.send_signal(signal.SIGINT)
-        output, _ = child.communicate(timeout=20)
+        try:
+            rest, _ = child.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            child.kill()
+            rest = child.communicate()[0] + "\n[the child did not exit within 20 s of SIGINT]"
         node.destroy_node()
+    output = said + rest
     missing = set(ALL_MESSAGES) - set(received)
     assert not missing, f"missing {missing}; child said:\n{output}"
     for name, msg in received.items():

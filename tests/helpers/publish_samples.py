@@ -23,13 +23,13 @@ def main() -> None:
     seed = int(sys.argv[1])
     rclpy.init()
     node = rclpy.create_node("sample_publisher")
-    publishers = []
-    for name in ALL_MESSAGES:
-        pub = node.create_publisher(rclpy_class(name), f"/test/{name}", LATCHED)
-        pub.publish(to_rclpy(name, sample_dict(name, seed)))
-        publishers.append(pub)
-    print("published", flush=True)
-    try:
+    try:  # a SIGINT at any point from here on still destroys the node (no DDS teardown at interpreter exit)
+        publishers = []
+        for name in ALL_MESSAGES:
+            pub = node.create_publisher(rclpy_class(name), f"/test/{name}", LATCHED)
+            pub.publish(to_rclpy(name, sample_dict(name, seed)))
+            publishers.append(pub)
+        print("published", flush=True)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
