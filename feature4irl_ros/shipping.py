@@ -19,6 +19,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from feature4irl_ros.bags.compare import compare_bags
 from feature4irl_ros.core.experts import sha256_of
 
 REPO = Path(__file__).resolve().parents[1]
@@ -38,7 +39,9 @@ REGENERATION_TIMES = (
     "evaluation), and `--check --record-only` with the shipped experts found the CartPole-v1 and Acrobot-v1",
     "bags identical but the Pendulum-v1 .mcap not (SAC's continuous actions round differently: 27,107 of",
     "40,000 actions differ, by at most 7.5e-4; states by at most 6.1e-5; mean return equal to 1e-7).",
-    "The shipped files are the reference; a check on other hardware tells how close it comes.",
+    "`--check --accept-close` then compares a differing bag by its decoded content (episodes, states,",
+    "actions, rewards, mean return within `--atol`, default 1e-3; experts must still be identical); on that",
+    "CPU `bash tools/regenerate_shipped.sh --check --record-only --accept-close` passes (`all_close=True`).",
 )
 
 
@@ -186,12 +189,28 @@ def _regenerate(args: argparse.Namespace) -> int:
     print(f"total_s={time.perf_counter() - start:.1f}")
     if not args.check:
         return _write_manifest()
-    identical = True
+    identical, acceptable = True, True
     for env_id in tasks:
-        for name, same in compare_with_shipped(env_id, root, bags_only=args.record_only).items():
+        files = compare_with_shipped(env_id, root, bags_only=args.record_only)
+        for name, same in files.items():
             print(f"identical[{name}]={same}")
             identical &= same
+        bag_differs = any(not same for name, same in files.items() if name.startswith(f"{env_id}/"))
+        if not bag_differs:
+            acceptable &= all(files.values())
+            continue
+        # bytes differ: say how far apart the contents are (another CPU rounds differently)
+        diff = compare_bags(BAGS / env_id, root / "bags" / env_id)
+        close = diff.close(args.atol)
+        print(f"close[{env_id}]={close} same_episodes={diff.same_episodes} max_state_diff={diff.max_state_diff:.3g} "
+              f"max_action_diff={diff.max_action_diff:.3g} max_reward_diff={diff.max_reward_diff:.3g} "
+              f"return_mean_diff={diff.return_mean_diff:.3g} atol={args.atol:g}")
+        experts_same = all(same for name, same in files.items() if not name.startswith(f"{env_id}/"))
+        acceptable &= close and experts_same
     print(f"all_identical={identical}")
+    if args.accept_close:
+        print(f"all_close={acceptable}")
+        return 0 if acceptable else 1
     return 0 if identical else 1
 
 
@@ -213,6 +232,12 @@ def main(argv: list[str] | None = None) -> int:
                        help=f"regenerate in {CHECK_ROOT.relative_to(REPO)}/, compare checksums with the shipped files")
     regen.add_argument("--record-only", action="store_true",
                        help="keep the shipped experts, re-record the bags only")
+    regen.add_argument("--atol", type=float, default=1e-3,
+                       help="with --check: largest absolute difference of decoded states, actions, rewards and "
+                            "mean return for a bag to count as close (default 1e-3)")
+    regen.add_argument("--accept-close", action="store_true",
+                       help="with --check: exit 0 when every file is identical or its bag is close (experts "
+                            "must still be identical); for machines whose CPU rounds differently")
     regen.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="tasks regenerated side by side")
     args = parser.parse_args(argv)
     if args.command == "regenerate":
