@@ -15,8 +15,8 @@ import os
 import platform
 import shutil
 import time
-from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -160,8 +160,7 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
             todo.append(spec)
 
     def keep(result: dict[str, Any]) -> None:
-        name = RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec)}).name
-        (cells / f"{name}.json").write_text(json.dumps(result, indent=2) + "\n")
+        (cells / f"{_spec_of(result).name}.json").write_text(json.dumps(result, indent=2) + "\n")
         results.append(result)
         if on_result is not None:
             on_result(result)
@@ -173,14 +172,20 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
         n = workers or max(1, (os.cpu_count() or 1))
         with ProcessPoolExecutor(max_workers=n) as pool:
             futures = [pool.submit(run_one, dataclasses.asdict(spec), str(out)) for spec in todo]
-            for future in futures:
+            for future in as_completed(futures):  # kept as each finishes: an interrupted grid loses none
                 keep(future.result())
     else:
         raise ValueError(f"unknown backend '{backend}': choose local or ray")
-    return results
+    order = {spec.name: i for i, spec in enumerate(specs)}
+    return sorted(results, key=lambda result: order[_spec_of(result).name])
 
 
-def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> list[dict[str, Any]]:
+def _spec_of(result: dict[str, Any]) -> RunSpec:
+    return RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec)})
+
+
+def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> Iterator[dict[str, Any]]:
+    """Results in the order the runs finish (each is kept at once, so an interrupted grid loses none)."""
     try:
         import ray
     except ImportError as error:
@@ -192,8 +197,10 @@ def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> 
                  runtime_env={"env_vars": {"PYTHONPATH": str(REPO)}})
     try:
         remote = ray.remote(num_cpus=1)(run_one)
-        refs = [remote.remote(dataclasses.asdict(spec), str(out)) for spec in specs]
-        return list(ray.get(refs))
+        pending = [remote.remote(dataclasses.asdict(spec), str(out)) for spec in specs]
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(finished[0])
     finally:
         if started_here:
             ray.shutdown()

@@ -25,7 +25,7 @@ def _two_runs() -> list[RunSpec]:
 
 
 def _check(results: list[dict], out: Path) -> None:
-    assert sorted(r["method"] for r in results) == ["hand-picked", "linear"]
+    assert [r["method"] for r in results] == ["linear", "hand-picked"]  # the specs' order, whichever ended first
     for result in results:
         assert len(result["test_seeds"]) == 10 and min(result["test_seeds"]) >= 1_000_000
         assert result["env_steps"] >= 256 and result["demo_episodes"] == 200
