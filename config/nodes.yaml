@@ -18,7 +18,8 @@ expert:
 selector:
   ros__parameters:
     bags: [bags/CartPole-v1]
-    k: 0
+    k: 0                      # 0: chosen by k_rule
+    k_rule: elbow             # or cv (cross-validated R², one-SE rule)
     degree: 2
     include_constant: false
     output_json: runs/feature_set.json

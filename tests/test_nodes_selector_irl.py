@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
+import time
 from pathlib import Path
+
+from helpers.processes import start_node, stop
 
 from feature4irl_ros.core.baselines import baseline_feature_set
 from feature4irl_ros.shipping import BAGS
@@ -71,3 +75,22 @@ def test_params_file_is_read_and_validated(tmp_path: Path) -> None:
                             capture_output=True, text=True, timeout=60)
     text = result.stderr + result.stdout
     assert result.returncode == 2 and "invalid parameter 'degree'" in text, text
+
+
+def test_selector_k_rule_parameter_reaches_the_selection(tmp_path: Path) -> None:
+    """-p k_rule:=cv selects by cross-validation (recorded in the FeatureSet); an unknown rule is refused."""
+    out = tmp_path / "fs.json"
+    selector = start_node("selector", [f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=cv", f"output_json:={out}"],
+                          tmp_path / "selector.log")
+    try:
+        deadline = time.monotonic() + 90
+        while not out.exists() and selector.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+    finally:
+        rc = stop(selector)
+    log = (tmp_path / "selector.log").read_text()
+    assert rc == 0, log
+    assert json.loads(out.read_text())["selection_rule"] == "cv", log
+    assert "selected (cv)" in log
+    bad = _run("selector", f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=knee")
+    assert bad.returncode == 2 and "invalid parameter 'k_rule'" in bad.stderr + bad.stdout

@@ -31,7 +31,9 @@ PARAMS = (
     ParamSpec("live", False, "collect episodes from /sim/state instead of reading bags"),
     ParamSpec("live_episodes", 20, "complete episodes to collect in live mode", minimum=3),
     ParamSpec("env_id", "", "task label stored in the FeatureSet ('' = from the bag)"),
-    ParamSpec("k", 0, "number of features to select (0 = automatic)", minimum=0),
+    ParamSpec("k", 0, "number of features to select (0 = automatic, by k_rule)", minimum=0),
+    ParamSpec("k_rule", "elbow", "automatic k: knee of the sorted F-statistics (elbow) or the one-SE rule on "
+              "cross-validated R² (cv)", choices=("elbow", "cv")),
     ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
     ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
     ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
@@ -100,7 +102,7 @@ class SelectorNode(Node):
         from feature4irl_ros.core.selection import select_features
 
         p = self.params
-        feature_set = select_features(demos, k=p["k"] or None, degree=p["degree"],
+        feature_set = select_features(demos, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
                                       include_constant=p["include_constant"], bandwidth=p["bandwidth"] or None,
                                       seed=p["seed"], env_id=p["env_id"] or demos.env_id)
         self.feature_set = feature_set
