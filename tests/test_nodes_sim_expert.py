@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import signal
+import subprocess
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -56,6 +57,22 @@ class _Graph:
         from feature4irl_msgs.msg import Action
 
         self.action_pub.publish(Action(episode=state.episode, step=state.step, data=[value]))
+
+    def drive_until_exit(self, sim: subprocess.Popen[bytes], timeout: float) -> tuple[bool, set[tuple[int, int]]]:
+        """Answers every new non-terminal state with action 1.0, like an expert, until ``sim`` exits.
+
+        Returns whether it exited within ``timeout`` s and the (episode, step) keys answered."""
+        answered: set[tuple[int, int]] = set()
+
+        def drive() -> bool:
+            for state in self.states:
+                key = (state.episode, state.step)
+                if key not in answered and not (state.terminated or state.truncated):
+                    answered.add(key)
+                    self.act(state, 1.0)
+            return sim.poll() is not None
+
+        return self.spin_until(drive, timeout), answered
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -387,17 +404,8 @@ def test_simulator_exits_0_after_max_episodes(tmp_path: Path, rclpy_context: Any
     log = tmp_path / "simulator.log"
     sim = _start("simulator", ["max_episodes:=2", "seed:=9"], log)
     try:
-        answered: set[tuple[int, int]] = set()
-
-        def drive() -> bool:  # answer every new non-terminal state, like an expert would
-            for state in graph.states:
-                key = (state.episode, state.step)
-                if key not in answered and not (state.terminated or state.truncated):
-                    answered.add(key)
-                    graph.act(state, 1.0)
-            return sim.poll() is not None
-
-        assert graph.spin_until(drive, 60), log.read_text()
+        exited, answered = graph.drive_until_exit(sim, 60)
+        assert exited, log.read_text()
         graph.spin_until(lambda: False, 0.3)
     finally:
         rc = _stop(sim)
@@ -413,18 +421,8 @@ def test_real_time_rate_spaces_the_steps(tmp_path: Path, rclpy_context: Any) -> 
     graph = _Graph(rclpy_context)
     log = tmp_path / "simulator.log"
     sim = _start("simulator", ["max_episodes:=2", "seed:=9", f"real_time_rate:={rate}"], log)
-    try:
-        answered: set[tuple[int, int]] = set()
-
-        def drive() -> bool:  # answer at once: without pacing a step would follow within milliseconds
-            for state in graph.states:
-                key = (state.episode, state.step)
-                if key not in answered and not (state.terminated or state.truncated):
-                    answered.add(key)
-                    graph.act(state, 1.0)
-            return sim.poll() is not None
-
-        assert graph.spin_until(drive, 60), log.read_text()
+    try:  # answered at once: without pacing a step would follow within milliseconds
+        assert graph.drive_until_exit(sim, 60)[0], log.read_text()
     finally:
         rc = _stop(sim)
         graph.close()
