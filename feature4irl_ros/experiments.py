@@ -96,12 +96,12 @@ def config_record(spec: RunSpec) -> dict[str, Any]:
 def config_matches(stored: dict[str, Any] | None, current: dict[str, Any]) -> bool:
     """Whether a cached cell's config equals ``current``; a setting the cell predates counts as equal
     while it holds its default value (the cell then ran the same loop)."""
-    from feature4irl_ros.core.learners import LearnerConfig
-    from feature4irl_ros.core.maxent import IrlConfig
+    from feature4irl_ros.core.maxent import MaxEntIRL
 
     if stored is None or set(stored) != set(current):
         return False
-    defaults = json.loads(json.dumps({"irl": dataclasses.asdict(IrlConfig()), "learner": LearnerConfig().to_dict()}))
+    # the same defaults a resumed checkpoint is compared with (sections "irl" and "learner")
+    defaults = json.loads(json.dumps(MaxEntIRL.run_spec_defaults()))
     return matches_with_defaults(stored, current, defaults)
 
 
