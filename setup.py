@@ -1,10 +1,19 @@
 """ament_python package definition of feature4irl_ros (also pip-installable)."""
 
 from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "feature4irl_ros"
+
+
+def shipped_data_files() -> list[tuple[str, list[str]]]:
+    """bags/ (shipped experts and demonstration bags) under share/<package>/bags, folder by folder."""
+    folders = [Path("bags"), *sorted(p for p in Path("bags").rglob("*") if p.is_dir())]
+    return [(f"share/{PACKAGE}/{folder}", [str(f) for f in sorted(folder.iterdir()) if f.is_file()])
+            for folder in folders]
+
 
 setup(
     name=PACKAGE,
@@ -15,6 +24,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        *shipped_data_files(),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -26,9 +26,9 @@ def demonstrations(source: str, steps: int, seed: int) -> tuple[Demonstrations, 
     import torch
 
     torch.set_num_threads(1)
-    from feature4irl_ros.core.experts import DEFAULT_CACHE, cached_expert, rollout_demonstrations
+    from feature4irl_ros.core.experts import cached_expert, expert_cache_dir, rollout_demonstrations
 
-    have_expert = (DEFAULT_CACHE / f"{ENV_ID}-seed{seed}" / "policy.zip").is_file()
+    have_expert = (expert_cache_dir() / f"{ENV_ID}-seed{seed}" / "policy.zip").is_file()
     if source == "expert" or (source == "auto" and have_expert):
         policy = cached_expert(ENV_ID, seed=seed)
         label = "expert"

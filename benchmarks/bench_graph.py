@@ -28,9 +28,9 @@ VENV_BIN = Path(sys.executable).parent
 
 
 def policy_path(workdir: Path, seed: int) -> tuple[Path, str]:
-    from feature4irl_ros.core.experts import DEFAULT_CACHE
+    from feature4irl_ros.core.experts import expert_cache_dir
 
-    cached = DEFAULT_CACHE / f"{ENV_ID}-seed{seed}" / "policy.zip"
+    cached = expert_cache_dir() / f"{ENV_ID}-seed{seed}" / "policy.zip"
     if cached.is_file():
         return cached, "cached_expert"
     import torch
@@ -111,8 +111,8 @@ def inprocess_run(policy_file: Path, steps: int, seed: int) -> tuple[int, float]
     import torch
 
     from feature4irl_ros.core.experts import ExpertPolicy
+    from feature4irl_ros.core.numpy_policy import compile_actor
     from feature4irl_ros.core.tasks import make_env
-    from feature4irl_ros.nodes.fast_policy import compile_actor
 
     torch.set_num_threads(1)
     policy = ExpertPolicy.load(policy_file)

@@ -18,7 +18,6 @@ import resource
 import sys
 import time
 import tracemalloc
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -27,24 +26,24 @@ from scipy.stats import spearmanr
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.ranking import f_statistics
 from feature4irl_ros.core.selection import rank_candidates, select_features
+from feature4irl_ros.locate import expert_dir, work_dir
 
-CACHE = Path(__file__).resolve().parents[1] / ".cache" / "selection"
+CACHE = work_dir() / ".cache" / "selection"
 
 
 def emit(name: str, value: Any) -> None:
     print(f"{name}={value}", flush=True)
 
 
-SHIPPED = Path(__file__).resolve().parents[1] / "bags" / "experts"
 
 
 def expert(env_id: str) -> Any:
     """The cached expert, else the shipped ``bags/experts/<env>/policy.zip``, else train one (slow)."""
-    from feature4irl_ros.core.experts import DEFAULT_CACHE, ExpertPolicy, cached_expert
+    from feature4irl_ros.core.experts import ExpertPolicy, cached_expert, expert_cache_dir
     from feature4irl_ros.core.tasks import task_settings
 
-    shipped = SHIPPED / env_id / "policy.zip"
-    if not (DEFAULT_CACHE / f"{env_id}-seed0" / "policy.zip").is_file() and shipped.is_file():
+    shipped = expert_dir(env_id) / "policy.zip"
+    if not (expert_cache_dir() / f"{env_id}-seed0" / "policy.zip").is_file() and shipped.is_file():
         emit(f"{env_id}_expert", shipped)
         return ExpertPolicy.load(shipped, algo=task_settings(env_id)["expert"]["algo"])
     return cached_expert(env_id, seed=0)

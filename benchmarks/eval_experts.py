@@ -20,8 +20,10 @@ import numpy as np
 import torch
 
 from feature4irl_ros.core.experts import EVAL_SEED_BASE, ExpertPolicy, evaluate_policy_true_reward
-from feature4irl_ros.core.tasks import task_settings
-from feature4irl_ros.shipping import BAGS, SHIPPED
+from feature4irl_ros.core.tasks import shipped_tasks, task_settings
+from feature4irl_ros.locate import shipped_dir
+
+BAGS, SHIPPED = shipped_dir(), shipped_tasks()
 
 
 def main() -> int:

@@ -16,7 +16,7 @@ from feature4irl_ros.bags.mcap_scan import scan_mcap
 from feature4irl_ros.bags.reader import read_demonstrations
 from feature4irl_ros.bags.writer import BagWriter, EnvStateRecorder, write_demonstrations
 from feature4irl_ros.core.demos import Demonstrations, Episode
-from feature4irl_ros.msg_types import type_name, typestore
+from feature4irl_ros.msgs.typestore import type_name, typestore
 
 FIXTURE = Path(__file__).resolve().parent / "data" / "fixture_bag"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from feature4irl_ros.experiments import (
+from feature4irl_ros.cli.experiments import (
     RunSpec,
     config_matches,
     config_record,

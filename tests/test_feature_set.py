@@ -151,7 +151,7 @@ def test_mixed_basis_column_subsets_match_full_evaluation() -> None:
 
 
 def test_message_round_trip_rclpy() -> None:
-    from feature4irl_ros.conversions import feature_set_from_msg, feature_set_to_msg
+    from feature4irl_ros.msgs.conversions import feature_set_from_msg, feature_set_to_msg
 
     fs = _selected("polynomial+rbf", "zscore")
     msg = feature_set_to_msg(fs, stamp=1_700_000_000_123_456_789)
@@ -164,8 +164,8 @@ def test_message_round_trip_rclpy() -> None:
 
 
 def test_message_round_trip_through_cdr() -> None:
-    from feature4irl_ros.conversions import feature_set_from_msg, feature_set_to_rosbags
-    from feature4irl_ros.msg_types import type_name, typestore
+    from feature4irl_ros.msgs.conversions import feature_set_from_msg, feature_set_to_rosbags
+    from feature4irl_ros.msgs.typestore import type_name, typestore
 
     fs = _selected("polynomial", "none")
     store = typestore()
@@ -175,7 +175,7 @@ def test_message_round_trip_through_cdr() -> None:
 
 
 def test_message_with_wrong_names_is_rejected() -> None:
-    from feature4irl_ros.conversions import feature_set_from_msg, feature_set_to_msg
+    from feature4irl_ros.msgs.conversions import feature_set_from_msg, feature_set_to_msg
 
     msg = feature_set_to_msg(_selected("polynomial", "none"))
     msg.feature_names = ["s0"] * len(msg.feature_names)

@@ -140,12 +140,12 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
 @pytest.mark.slow
 def test_irl_node_stops_on_sigint_and_resumes_from_its_checkpoints(tmp_path: Path) -> None:
     from feature4irl_ros.core.baselines import baseline_feature_set
-    from feature4irl_ros.shipping import BAGS
+    from feature4irl_ros.locate import shipped_dir
 
     feature_json = tmp_path / "features.json"
     feature_json.write_text(baseline_feature_set("hand-picked", "CartPole-v1").to_json())
     run_dir = tmp_path / "irl"
-    params = (f"bags:=['{BAGS / 'CartPole-v1'}']", f"feature_set_json:={feature_json}", f"run_dir:={run_dir}",
+    params = (f"bags:=['{shipped_dir() / 'CartPole-v1'}']", f"feature_set_json:={feature_json}", f"run_dir:={run_dir}",
               "timesteps_per_epoch:=1024", "num_rollouts:=2", "exit_when_done:=true")
     irl, log = _start("irl", *params, "epochs:=50", log_dir=tmp_path)
     try:

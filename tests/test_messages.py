@@ -23,7 +23,7 @@ from helpers.msg_samples import (
     to_rosbags,
 )
 
-from feature4irl_ros.msg_types import msg_dir, type_name, typestore
+from feature4irl_ros.msgs.typestore import msg_dir, type_name, typestore
 
 REPO = Path(__file__).resolve().parents[1]
 

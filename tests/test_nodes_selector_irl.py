@@ -11,7 +11,9 @@ from pathlib import Path
 from helpers.processes import start_node, stop
 
 from feature4irl_ros.core.baselines import baseline_feature_set
-from feature4irl_ros.shipping import BAGS
+from feature4irl_ros.locate import shipped_dir
+
+BAGS = shipped_dir()
 
 VENV_BIN = Path(sys.executable).parent
 

@@ -117,7 +117,7 @@ def test_fast_actor_gives_the_actions_of_predict() -> None:
     from stable_baselines3 import PPO, SAC
 
     from feature4irl_ros.core.experts import ExpertPolicy
-    from feature4irl_ros.nodes.fast_policy import compile_actor
+    from feature4irl_ros.core.numpy_policy import compile_actor
 
     torch.set_num_threads(1)
     rng = np.random.default_rng(0)
@@ -322,8 +322,8 @@ def test_learned_reward_follows_feature_set_and_weights(tmp_path: Path, rclpy_co
     from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
     from feature4irl_msgs.msg import RewardWeights
 
-    from feature4irl_ros.conversions import feature_set_to_msg
     from feature4irl_ros.core.feature_set import FeatureSet
+    from feature4irl_ros.msgs.conversions import feature_set_to_msg
     from feature4irl_ros.nodes.qos import LATCHED_QOS
 
     graph = _Graph(rclpy_context)
@@ -364,8 +364,8 @@ def test_vecnormalize_statistics_are_applied_when_acting(tmp_path: Path, cartpol
     from stable_baselines3.common.vec_env import VecNormalize
 
     from feature4irl_ros.core.experts import ExpertPolicy
+    from feature4irl_ros.core.numpy_policy import compile_actor
     from feature4irl_ros.nodes.expert import ExpertError, load_policy
-    from feature4irl_ros.nodes.fast_policy import compile_actor
 
     venv = VecNormalize(make_vec_env("CartPole-v1", n_envs=2, seed=0))
     venv.reset()

@@ -12,8 +12,8 @@ import pytest
 from mcap.reader import make_reader
 
 from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.cli.record import private_ros_env, record_demonstrations
 from feature4irl_ros.core.experts import ExpertPolicy, sha256_of
-from feature4irl_ros.recording import private_ros_env, record_demonstrations
 from tests.helpers.processes import train_tiny_cartpole_policy
 
 FEATURE4IRL = str(Path(sys.executable).parent / "feature4irl")

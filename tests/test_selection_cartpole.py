@@ -8,12 +8,13 @@ top 4 held only 2 of the paper's set.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 
+from feature4irl_ros.locate import expert_dir
+
 PAPER_SET = {"s1^2", "s1*s3", "s3^2", "s2^2"}
-SHIPPED_EXPERT = Path(__file__).resolve().parents[1] / "bags" / "experts" / "CartPole-v1"
+SHIPPED_EXPERT = expert_dir("CartPole-v1")
 
 
 @pytest.mark.slow

@@ -8,9 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from feature4irl_ros.core.experts import sha256_of
-from feature4irl_ros.core.tasks import make_env, task_settings
-from feature4irl_ros.shipping import BAGS, SHIPPED, bag_checksums
+from feature4irl_ros.core.experts import folder_checksums, sha256_of
+from feature4irl_ros.core.tasks import make_env, shipped_tasks, task_settings
+from feature4irl_ros.locate import shipped_dir
+
+BAGS = shipped_dir()
+SHIPPED = shipped_tasks()
 
 MANIFEST = json.loads((BAGS / "manifest.json").read_text()) if (BAGS / "manifest.json").exists() else {}
 
@@ -25,7 +28,7 @@ def test_shipped_bag_matches_manifest(env_id: str) -> None:
 
     entry = MANIFEST[env_id]
     bag = BAGS / env_id
-    assert bag_checksums(bag) == entry["sha256"], f"{bag} changed since bags/manifest.json was written"
+    assert folder_checksums(bag) == entry["sha256"], f"{bag} changed since bags/manifest.json was written"
     assert entry["bytes"] <= 10_000_000
     demos = read_demonstrations(bag)
     assert len(demos) == SHIPPED[env_id] == entry["episodes"]

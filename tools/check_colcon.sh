@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds this repository with colcon the way the README's "Building with colcon" section does, but
 # against the venv's ROS 2 wheel prefix (no /opt/ros here), then runs the installed selector on the
-# shipped CartPole bag. Usage: bash tools/check_colcon.sh [WORK_DIR]  (default: build/colcon-check)
+# shipped CartPole bag of the install space and the pipeline's expert lookup there.
+# Usage: bash tools/check_colcon.sh [WORK_DIR]  (default: build/colcon-check)
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 work="${1:-$repo/build/colcon-check}"
@@ -26,9 +27,20 @@ for name, module in (("feature4irl_msgs", msgs), ("feature4irl_ros", pkg)):
     assert "/install/" in module.__file__, f"{name} was not imported from the colcon install space: {module.__file__}"
     print(f"[colcon-check] {name} from {module.__file__}")
 PY
+python - <<'PY'
+# the pipeline's expert lookup and the typestore's .msg files, from the install space (no checkout paths)
+import tempfile
+from pathlib import Path
+from feature4irl_ros.cli.pipeline import resolve_expert
+from feature4irl_ros.locate import msg_dir, shipped_dir
+policy, sha = resolve_expert("CartPole-v1", Path(tempfile.mkdtemp()), seed=0, progress=False)
+for what, path in (("shipped bags", shipped_dir()), ("expert", policy), (".msg files", msg_dir())):
+    assert "/install/" in str(path), f"{what} not found in the install space: {path}"
+    print(f"[colcon-check] {what}: {path}")
+PY
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( $$ % 100 + 101 ))}" ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 selector="install/feature4irl_ros/lib/feature4irl_ros/selector"
-"$selector" --ros-args -p bags:="['src/feature4irl_ros/bags/CartPole-v1']" >"$work/selector.log" 2>&1 &
+"$selector" --ros-args -p bags:="['install/feature4irl_ros/share/feature4irl_ros/bags/CartPole-v1']" >"$work/selector.log" 2>&1 &
 pid=$!
 for _ in $(seq 120); do grep -q "selected" "$work/selector.log" && break; kill -0 "$pid" 2>/dev/null || break; sleep 0.5; done
 kill -INT "$pid" 2>/dev/null || true; wait "$pid" || true

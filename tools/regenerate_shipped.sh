@@ -9,4 +9,4 @@ set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$repo/tools/setup.sh"
 cd "$repo"
-exec "$repo/.venv/bin/python" -m feature4irl_ros.shipping regenerate "$@"
+exec "$repo/.venv/bin/python" "$repo/tools/shipping.py" regenerate "$@"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from feature4irl_ros.errors import InputError
 
-class BagError(ValueError):
+
+class BagError(InputError):
     """A bag that cannot be read or written as asked; the message names the file/topic and the fix."""
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import DemonstrationError, Demonstrations, Episode
-from feature4irl_ros.msg_types import typestore
+from feature4irl_ros.msgs.typestore import typestore
 
 from .cdr import EnvStateColumns, FastDecodeUnsupportedError, decode_env_states
 from .errors import BagDamageWarning, BagError

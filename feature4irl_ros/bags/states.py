@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from feature4irl_ros.msg_types import typestore
+from feature4irl_ros.msgs.typestore import typestore
 
 from .errors import BagError
 from .source import Bag

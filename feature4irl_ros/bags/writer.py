@@ -30,7 +30,7 @@ from rosbags.rosbag2.storage_mcap import McapWriter, write_record, write_string,
 
 from feature4irl_ros import __version__
 from feature4irl_ros.core.demos import Demonstrations
-from feature4irl_ros.msg_types import MSG_NAMES, type_name, typestore
+from feature4irl_ros.msgs.typestore import MSG_NAMES, type_name, typestore
 
 from .cdr import encode_action, encode_actions, encode_env_state, encode_env_states
 from .errors import BagError

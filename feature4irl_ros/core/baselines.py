@@ -17,12 +17,13 @@ from feature4irl_ros.core.bases import PolynomialBasis
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.errors import InputError
 
 BASELINES = ("linear", "all", "random", "hand-picked", "proposed", "paper-proposed", "paper-random")
 _TABLE_LISTS = ("hand-picked", "paper-proposed", "paper-random")
 
 
-class BaselineError(ValueError):
+class BaselineError(InputError):
     """A baseline that cannot be built for this task (unknown name, missing list, no demos)."""
 
 

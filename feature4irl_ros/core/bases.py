@@ -16,11 +16,13 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from feature4irl_ros.errors import InputError
+
 FloatArray = NDArray[np.float64]
 NORMALIZATIONS = ("none", "scale", "zscore")
 
 
-class BasisError(ValueError):
+class BasisError(InputError):
     """A basis spec or feature expression that cannot be used; the message names the fix."""
 
 

@@ -29,9 +29,10 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from feature4irl_ros.core.spec_compare import differing_keys, matches_with_defaults
+from feature4irl_ros.errors import InputError
 
 
-class CheckpointError(ValueError):
+class CheckpointError(InputError):
     """A run directory that cannot be resumed (other run, damaged files); the message names the fix."""
 
 

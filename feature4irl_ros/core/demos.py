@@ -9,10 +9,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from feature4irl_ros.errors import InputError
+
 FloatArray = NDArray[np.float64]
 
 
-class DemonstrationError(ValueError):
+class DemonstrationError(InputError):
     """Demonstration data that cannot be used (shape, NaN, empty, ...); the message names the fix."""
 
 

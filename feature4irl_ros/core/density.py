@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 BANDWIDTH_RULES = ("scott", "silverman")
@@ -30,7 +31,7 @@ _CHUNK_ELEMENTS = 1_000_000  # kernel-matrix entries per chunk: 4 MB float32 per
 _WORKERS = min(2, os.cpu_count() or 1)
 
 
-class DensityError(ValueError):
+class DensityError(InputError):
     """Unusable density settings or data; the message names the fix."""
 
 

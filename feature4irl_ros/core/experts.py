@@ -33,7 +33,6 @@ from feature4irl_ros.core.tasks import make_env, task_settings
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 # Seeds of held-out evaluation episodes start here; training and demonstration seeds stay below it.
 EVAL_SEED_BASE = 1_000_000
-DEFAULT_CACHE = Path(__file__).resolve().parents[2] / ".cache" / "experts"
 # Saved-model attributes that depend on the wall clock (start time, Monitor episode times): left out so
 # that the same seed gives the same policy.zip bytes.
 NONDETERMINISTIC_SAVE_PARAMS = ("start_time", "ep_info_buffer", "ep_success_buffer")
@@ -51,6 +50,11 @@ def sha256_of(path: Path) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def folder_checksums(folder: Path) -> dict[str, str]:
+    """SHA-256 of every file directly in ``folder``, by file name."""
+    return {p.name: sha256_of(p) for p in sorted(folder.iterdir()) if p.is_file()}
 
 
 def _schedule(value: Any) -> Any:
@@ -316,9 +320,16 @@ def rollout_demonstrations(policy: ExpertPolicy | Callable[[NDArray[np.float64]]
     return Demonstrations(episodes, names, env_id)
 
 
+def expert_cache_dir() -> Path:
+    """``.cache/experts`` of the working folder (the checkout for an editable install); gitignored."""
+    from feature4irl_ros.locate import work_dir
+
+    return work_dir() / ".cache" / "experts"
+
+
 def cached_expert(env_id: str, *, seed: int = 0, cache_dir: Path | None = None, progress: bool = False) -> ExpertPolicy:
     """A true-reward expert for ``env_id``, trained once and kept under ``.cache/experts/`` (gitignored)."""
-    directory = (cache_dir or DEFAULT_CACHE) / f"{env_id}-seed{seed}"
+    directory = (cache_dir or expert_cache_dir()) / f"{env_id}-seed{seed}"
     zip_path = directory / "policy.zip"
     if zip_path.is_file():
         return ExpertPolicy.load(zip_path, algo=task_settings(env_id)["expert"]["algo"])

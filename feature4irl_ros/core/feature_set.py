@@ -21,12 +21,13 @@ from feature4irl_ros.core.bases import (
     check_states,
     polynomial_parts,
 )
+from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 SCHEMA_VERSION = 1
 
 
-class FeatureSetError(ValueError):
+class FeatureSetError(InputError):
     """An inconsistent feature set or spec; the message names the fix."""
 
 

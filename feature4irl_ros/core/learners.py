@@ -21,6 +21,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, LearnedRewardVecEnv
 from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.errors import InputError
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 RETRAIN_MODES = ("warm", "fresh")
@@ -35,7 +36,7 @@ _ALGO_DEFAULTS: dict[str, dict[str, Any]] = {
 }
 
 
-class LearnerConfigError(ValueError):
+class LearnerConfigError(InputError):
     """A learner setting that cannot work for this env (wrong algo for the action space, bad value)."""
 
 

@@ -50,6 +50,7 @@ from feature4irl_ros.core.reward_wrapper import (
     with_constant,
 )
 from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 STEP_RULES = ("raw", "relative")
@@ -59,7 +60,7 @@ THETA_INITS = ("uniform", "zero")
 _THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
 
 
-class IrlDivergenceError(ValueError):
+class IrlDivergenceError(InputError):
     """θ or the gap became non-finite; the last good checkpoint is kept."""
 
 

@@ -8,13 +8,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from feature4irl_ros.errors import InputError
+
 FloatArray = NDArray[np.float64]
 K_RULES = ("cv", "elbow")
 LOG = logging.getLogger(__name__)
 MIN_TRAJECTORIES = 3
 
 
-class RankingError(ValueError):
+class RankingError(InputError):
     """Ranking cannot be computed (too few trajectories, constant labels, bad k); the message names the fix."""
 
 

@@ -14,10 +14,12 @@ from numpy.typing import ArrayLike, NDArray
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 
+from feature4irl_ros.errors import InputError
+
 FloatArray = NDArray[np.float64]
 
 
-class RewardModelError(ValueError):
+class RewardModelError(InputError):
     """A feature function or weight vector that does not fit the environment; the message names the fix."""
 
 

@@ -19,6 +19,7 @@ from feature4irl_ros.core.demos import DemonstrationError, Demonstrations
 from feature4irl_ros.core.density import TrajectoryLabels, aggregate_per_trajectory, trajectory_labels
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.ranking import MIN_TRAJECTORIES, Ranking, RankingError, check_k, choose_k, f_statistics
+from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 LOG = logging.getLogger(__name__)
@@ -35,7 +36,7 @@ DEFAULT_MAX_SCORED = 20000
 DEFAULT_EXACT_UP_TO = 10000
 
 
-class SelectionError(ValueError):
+class SelectionError(InputError):
     """Feature selection cannot run with these inputs; the message names the fix."""
 
 

@@ -14,6 +14,8 @@ from typing import Any
 
 import gymnasium as gym
 
+from feature4irl_ros.errors import InputError
+
 
 @functools.cache
 def _table() -> dict[str, Any]:
@@ -26,6 +28,16 @@ def _table() -> dict[str, Any]:
 def known_tasks() -> list[str]:
     """Gymnasium ids that have an entry in the table."""
     return sorted(_table())
+
+
+def tasks_with(section: str) -> list[str]:
+    """Gymnasium ids whose entry has ``section`` (e.g. ``"experiments"``, ``"shipped"``), in table order."""
+    return [env_id for env_id, entry in _table().items() if section in entry]
+
+
+def shipped_tasks() -> dict[str, int]:
+    """Tasks with a shipped expert and bag: gymnasium id -> episodes in the shipped bag."""
+    return {env_id: int(_table()[env_id]["shipped"]["episodes"]) for env_id in tasks_with("shipped")}
 
 
 def is_discrete(env_id: str) -> bool:
@@ -42,7 +54,7 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env:
     try:
         return gym.make(env_id, **kwargs)
     except gym.error.Error as error:
-        raise ValueError(
+        raise InputError(
             f"unknown or unusable gymnasium id '{env_id}': {error}. "
             f"Tasks with tuned settings: {', '.join(known_tasks())}"
         ) from error

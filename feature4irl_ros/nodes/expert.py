@@ -31,6 +31,7 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 
 from feature4irl_ros.bags.cdr import encode_action
+from feature4irl_ros.errors import InputError
 from feature4irl_ros.nodes.params import ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, STATE_QOS
 from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
@@ -41,7 +42,7 @@ STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "/sim/state", "/sim/action", "/demo/e
 SUMMARY_GRACE_S = 2.0
 
 
-class ExpertError(ValueError):
+class ExpertError(InputError):
     """The policy does not fit the simulated task, or a file is unusable; the message names the fix."""
 
 
@@ -152,7 +153,7 @@ class ExpertNode(Node):
         self.policy = load_policy(p["policy"], algo=p["algo"], sha256=p["policy_sha256"],
                                   vecnormalize=p["vecnormalize"])
         torch.manual_seed(int(p["seed"]))  # the fallback path samples with torch
-        from feature4irl_ros.nodes.fast_policy import compile_actor
+        from feature4irl_ros.core.numpy_policy import compile_actor
 
         self.actor = compile_actor(self.policy, deterministic=bool(p["deterministic"]), seed=int(p["seed"]))
         self._discrete = isinstance(self.policy.action_space, gym.spaces.Discrete)

@@ -91,7 +91,7 @@ class IrlNode(Node):
             self._publish_status("waiting_for_features", 0)
 
     def _on_feature_set(self, msg: FeatureSetMsg) -> None:
-        from feature4irl_ros.conversions import feature_set_from_msg
+        from feature4irl_ros.msgs.conversions import feature_set_from_msg
 
         if self._worker is not None:
             if self._feature_set is not None and msg.id != self._feature_set.id:

@@ -15,8 +15,10 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from feature4irl_ros.errors import InputError
 
-class ParameterError(ValueError):
+
+class ParameterError(InputError):
     """An invalid parameter value at start-up; the message names the parameter and the valid values."""
 
 

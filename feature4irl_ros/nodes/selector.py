@@ -98,8 +98,8 @@ class SelectorNode(Node):
         return Demonstrations(tuple(episodes), env_id=env_id)
 
     def _select(self, demos: Any) -> None:
-        from feature4irl_ros.conversions import feature_set_to_msg
         from feature4irl_ros.core.selection import select_features
+        from feature4irl_ros.msgs.conversions import feature_set_to_msg
 
         p = self.params
         feature_set = select_features(demos, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],

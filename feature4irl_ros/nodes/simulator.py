@@ -33,13 +33,14 @@ from rclpy.node import Node
 
 from feature4irl_ros.bags.cdr import encode_env_state
 from feature4irl_ros.core.tasks import make_env
+from feature4irl_ros.errors import InputError
 from feature4irl_ros.nodes.params import ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, LATCHED_QOS, STATE_QOS
 from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
 from feature4irl_ros.nodes.wire import ActionHead, WireError, decode_action_head
 
 
-class SimulatorError(ValueError):
+class SimulatorError(InputError):
     """The simulator cannot run this task (unknown id, unsupported spaces); the message names the fix."""
 
 
@@ -264,8 +265,8 @@ class SimulatorNode(Node):
         return float(self._reward_features(observation[None, :])[0] @ self._theta)
 
     def on_feature_set(self, msg: FeatureSetMsg) -> None:
-        from feature4irl_ros.conversions import feature_set_from_msg
         from feature4irl_ros.core.feature_set import FeatureSetError
+        from feature4irl_ros.msgs.conversions import feature_set_from_msg
 
         try:
             feature_set = feature_set_from_msg(msg)

@@ -12,8 +12,10 @@ from __future__ import annotations
 import struct
 from typing import NamedTuple
 
+from feature4irl_ros.errors import InputError
 
-class WireError(ValueError):
+
+class WireError(InputError):
     """Bytes that are not a CDR message of the expected type."""
 
 

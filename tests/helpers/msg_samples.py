@@ -11,7 +11,7 @@ import math
 import random
 from typing import Any
 
-from feature4irl_ros.msg_types import MSG_NAMES
+from feature4irl_ros.msgs.typestore import MSG_NAMES
 
 INT_RANGES = {"uint8": (0, 255), "uint32": (0, 2**32 - 1), "int32": (-(2**31), 2**31 - 1),
               "uint64": (0, 2**63), "int64": (-(2**62), 2**62)}
@@ -76,7 +76,7 @@ def rclpy_to_dict(msg: Any) -> dict[str, Any]:
 def to_rosbags(name: str, values: dict[str, Any]) -> Any:
     import numpy as np
 
-    from feature4irl_ros.msg_types import type_name, typestore
+    from feature4irl_ros.msgs.typestore import type_name, typestore
 
     store = typestore()
     cls = store.types[type_name(name)]

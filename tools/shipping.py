@@ -1,7 +1,8 @@
 """The shipped experts and demonstration bags: regeneration, manifest (bags/manifest.json), bags/README.md.
 
-``python -m feature4irl_ros.shipping`` rewrites the manifest and README from what is on disk;
-``... shipping regenerate [TASK ...]`` retrains the experts and re-records the bags through the ROS graph
+A maintainer tool, not part of the installed package. ``python tools/shipping.py`` rewrites the manifest and
+README from what is on disk;
+``... shipping.py regenerate [TASK ...]`` retrains the experts and re-records the bags through the ROS graph
 (what ``tools/regenerate_shipped.sh`` runs); ``... regenerate --check`` does the same in a scratch
 folder and compares every file's SHA-256 with the shipped one.
 """
@@ -20,15 +21,15 @@ from pathlib import Path
 from typing import Any
 
 from feature4irl_ros.bags.compare import compare_bags
-from feature4irl_ros.core.experts import sha256_of
+from feature4irl_ros.core.experts import folder_checksums, sha256_of
+from feature4irl_ros.core.tasks import shipped_tasks, task_settings
+from feature4irl_ros.locate import shipped_dir
 
-REPO = Path(__file__).resolve().parents[1]
-BAGS = REPO / "bags"
+REPO = Path(__file__).resolve().parents[1]  # this maintainer tool runs from a checkout only
+BAGS = shipped_dir(REPO / "bags")
 CHECK_ROOT = REPO / "build" / "regenerate-check"
-# Table I of the paper: expert trajectories per task.
-SHIPPED = {"Pendulum-v1": 200, "CartPole-v1": 200, "Acrobot-v1": 100}
-RECORD_SEED = 0
-# Measured by `python -m feature4irl_ros.shipping regenerate` (its name=value lines); see bags/README.md.
+SHIPPED = shipped_tasks()
+# Measured by `python tools/shipping.py regenerate` (its name=value lines); see bags/README.md.
 REGENERATION_TIMES = (
     "Regeneration time (`--jobs 3`, the three tasks side by side on the 2-core machine, 2026-12-13):",
     "10 min 53 s with the machine otherwise idle (Pendulum-v1 624 s + 28 s, CartPole-v1 101 s + 96 s,",
@@ -45,13 +46,12 @@ REGENERATION_TIMES = (
 )
 
 
+def record_seed(env_id: str) -> int:
+    return int(task_settings(env_id)["shipped"]["record_seed"])
+
+
 def record_command(env_id: str, episodes: int) -> str:
-    return f"feature4irl record --env {env_id} --episodes {episodes} --seed {RECORD_SEED} --out bags/{env_id}"
-
-
-def bag_checksums(bag: Path) -> dict[str, str]:
-    """SHA-256 of every file of a bag folder, by file name."""
-    return {p.name: sha256_of(p) for p in sorted(bag.iterdir()) if p.is_file()}
+    return f"feature4irl record --env {env_id} --episodes {episodes} --seed {record_seed(env_id)} --out bags/{env_id}"
 
 
 def build_manifest() -> dict[str, Any]:
@@ -83,7 +83,7 @@ def build_manifest() -> dict[str, Any]:
             "expert_eval": {k: expert[k] for k in ("mean_return", "std_return", "eval_episodes", "eval_seeds")},
             "expert_train_command": f"feature4irl train-expert --env {env_id} --seed {expert['seed']}",
             "record_command": record_command(env_id, episodes),
-            "sha256": bag_checksums(bag),
+            "sha256": folder_checksums(bag),
         }
     return manifest
 
@@ -95,7 +95,7 @@ def write_readme(manifest: dict[str, Any]) -> str:
         "Recorded through the ROS graph (simulator + expert nodes as separate processes on a private domain),",
         "stochastic expert actions, random initial states from the simulator's seeded resets. Regenerate",
         "everything with `bash tools/regenerate_shipped.sh`; this file and `manifest.json` are rewritten by",
-        "`python -m feature4irl_ros.shipping`. `feature4irl bag info bags/<task>` prints the same counts.",
+        "`python tools/shipping.py`. `feature4irl bag info bags/<task>` prints the same counts.",
         "",
         "Reproducibility: the expert is trained from the task table with seed 0 (one torch thread, the zip",
         "written without wall-clock fields), resets use seeds `0..N-1` (the simulator's `seed + episode`), the",
@@ -139,10 +139,10 @@ def regenerate_task(env_id: str, root: Path, *, record_only: bool = False) -> di
     elif not record_only:  # no stale file of an earlier format survives beside the new ones
         shutil.rmtree(root / expert_dir, ignore_errors=True)
     parts = [] if record_only else [
-        ("train", [cli, "train-expert", "--env", env_id, "--seed", str(RECORD_SEED), "--no-progress",
+        ("train", [cli, "train-expert", "--env", env_id, "--seed", str(record_seed(env_id)), "--no-progress",
                    "--out", str(expert_dir)])]
     parts.append(("record", [cli, "record", "--env", env_id, "--episodes", str(SHIPPED[env_id]),
-                             "--seed", str(RECORD_SEED), "--policy", str(expert_dir / "policy.zip"),
+                             "--seed", str(record_seed(env_id)), "--policy", str(expert_dir / "policy.zip"),
                              "--out", str(bag)]))
     times = {}
     for part, argv in parts:
@@ -223,7 +223,7 @@ def _write_manifest() -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m feature4irl_ros.shipping", description=__doc__,
+    parser = argparse.ArgumentParser(prog="python tools/shipping.py", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command")
     regen = sub.add_parser("regenerate", help="retrain the experts and re-record the bags from seeds")

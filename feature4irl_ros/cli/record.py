@@ -16,6 +16,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from feature4irl_ros.locate import expert_dir, work_dir
+
 
 class PipelineError(RuntimeError):
     """A stage of the pipeline failed; the message names the stage and its log file."""
@@ -85,7 +87,7 @@ def record_demonstrations(*, env_id: str, policy: Path, policy_sha256: str, epis
     """
     env = env or private_ros_env()
     # Logs stay out of the bag's folder (bags/ is shipped): build/ is gitignored.
-    log_dir = log_dir or Path(__file__).resolve().parents[1] / "build" / "logs" / f"record-{bag.name}"
+    log_dir = log_dir or work_dir() / "build" / "logs" / f"record-{bag.name}"
     log_dir.mkdir(parents=True, exist_ok=True)
     simulator = Stage("simulator", [venv_bin("simulator"), "--ros-args", "-p", f"env_id:={env_id}",
                                     "-p", f"seed:={seed}",
@@ -108,6 +110,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--env", required=True, help="gymnasium id")
     parser.add_argument("--policy", type=Path, default=None,
                         help="SB3 policy zip (default: the shipped expert bags/experts/<env>/policy.zip)")
+    parser.add_argument("--shipped-dir", type=Path, default=None,
+                        help="folder of the shipped experts and bags (default: found through the installation)")
     parser.add_argument("--episodes", type=int, required=True)
     parser.add_argument("--seed", type=int, default=0, help="seed of the episodes' initial states")
     parser.add_argument("--out", type=Path, required=True, help="bag folder to create (must not exist)")
@@ -120,7 +124,7 @@ def register(subparsers: Any) -> None:
 def _run(args: argparse.Namespace) -> int:
     from feature4irl_ros.core.experts import sha256_of
 
-    policy = args.policy or Path(__file__).resolve().parents[1] / "bags" / "experts" / args.env / "policy.zip"
+    policy = args.policy or expert_dir(args.env, args.shipped_dir) / "policy.zip"
     if policy.is_absolute() and policy.is_relative_to(Path.cwd()):
         policy = policy.relative_to(Path.cwd())  # the bag records the path: keep it free of the checkout's location
     stats = policy.with_name("stats.json")

@@ -19,23 +19,22 @@ import time
 from pathlib import Path
 from typing import Any
 
+from feature4irl_ros.cli.record import PipelineError, Stage, private_ros_env, record_demonstrations, venv_bin
 from feature4irl_ros.core.tasks import task_settings
-from feature4irl_ros.recording import PipelineError, Stage, private_ros_env, record_demonstrations, venv_bin
+from feature4irl_ros.locate import expert_dir, work_dir
 
-REPO = Path(__file__).resolve().parents[1]
 # Used where the task table has no "pipeline" entry for the task.
 PIPELINE_DEFAULTS = {"episodes": 50, "epochs": 10, "timesteps_per_epoch": 10000, "stop_rel_gap": 0.0,
                      "max_irl_s": 0.0}
-SHIPPED_EXPERTS = REPO / "bags" / "experts"
 
 
 def resolve_expert(env_id: str, run_dir: Path, *, seed: int, progress: bool) -> tuple[Path, str]:
     """The shipped expert of ``env_id`` (path, sha256), or a quick-trained one in the run folder."""
-    stats_path = SHIPPED_EXPERTS / env_id / "stats.json"
+    stats_path = expert_dir(env_id) / "stats.json"
     if stats_path.is_file():
         stats = json.loads(stats_path.read_text())
         return stats_path.parent / "policy.zip", str(stats["sha256"]["policy.zip"])
-    from feature4irl_ros.train_expert import train_and_save
+    from feature4irl_ros.cli.train_expert import train_and_save
 
     print(f"[pipeline] no shipped expert for {env_id}: training one with the true reward", flush=True)
     stats = train_and_save(env_id, seed=seed, out_dir=run_dir / "expert", eval_episodes=20, progress=progress)
@@ -165,7 +164,7 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
 
     print("[pipeline] 4/4 evaluating the learned policy on the true reward", flush=True)
     t0 = time.perf_counter()
-    from feature4irl_ros.report import evaluate_run
+    from feature4irl_ros.cli.report import evaluate_run
 
     summary = evaluate_run(env_id=env_id, run_dir=out, bag=bag, feature_set=feature_set, irl_dir=irl_dir)
     timings["evaluate_s"] = time.perf_counter() - t0
@@ -199,7 +198,7 @@ def _run(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         return defaults[name] if value is None else value
 
-    out = args.out or REPO / "runs" / f"{args.env}-{time.strftime('%Y%m%d-%H%M%S')}"
+    out = args.out or work_dir() / "runs" / f"{args.env}-{time.strftime('%Y%m%d-%H%M%S')}"
     try:
         summary = run_pipeline(env_id=args.env, out=out, seed=args.seed, episodes=int(pick("episodes")),
                                epochs=int(pick("epochs")), timesteps_per_epoch=int(pick("timesteps_per_epoch")),
@@ -207,7 +206,7 @@ def _run(args: argparse.Namespace) -> int:
     except PipelineError as error:
         print(f"[pipeline] FAILED: {error}", file=sys.stderr)
         return 1
-    from feature4irl_ros.report import print_summary
+    from feature4irl_ros.cli.report import print_summary
 
     print_summary(summary)
     return 0

@@ -1,6 +1,6 @@
 """The ``feature4irl`` command: one subcommand module per job, each with ``register(subparsers)``.
 
-To add a command, write ``feature4irl_ros/cli_<name>.py`` with ``register(subparsers)`` that adds a
+To add a command, write ``feature4irl_ros/cli/<name>.py`` with ``register(subparsers)`` that adds a
 subparser and sets ``func=handler`` (``handler(args) -> int``), and list the module in
 ``COMMAND_MODULES``. Handlers import heavy modules (rclpy, torch) themselves, so ``--help`` stays fast.
 """
@@ -12,12 +12,14 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from feature4irl_ros.errors import InputError
+
 COMMAND_MODULES: tuple[str, ...] = (
-    "feature4irl_ros.cli_bag",
-    "feature4irl_ros.pipeline",
-    "feature4irl_ros.recording",
-    "feature4irl_ros.train_expert",
-    "feature4irl_ros.experiments",
+    "feature4irl_ros.cli.bag",
+    "feature4irl_ros.cli.pipeline",
+    "feature4irl_ros.cli.record",
+    "feature4irl_ros.cli.train_expert",
+    "feature4irl_ros.cli.experiments",
 )
 
 
@@ -34,12 +36,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except ValueError as error:  # BagError, DemonstrationError, ...: user errors with a fix in the message
+    except InputError as error:  # bad input; the message names the thing and the fix (other errors are bugs)
         print(f"feature4irl {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130
 
 
-if __name__ == "__main__":
-    sys.exit(main())

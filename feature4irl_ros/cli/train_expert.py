@@ -26,8 +26,7 @@ from feature4irl_ros.core.experts import (
     train_expert,
 )
 from feature4irl_ros.core.tasks import task_settings
-
-DEFAULT_EXPERTS_DIR = Path(__file__).resolve().parents[1] / "bags" / "experts"
+from feature4irl_ros.locate import expert_dir
 
 
 def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: int | None = None,
@@ -80,7 +79,7 @@ def register(subparsers: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    out = args.out or DEFAULT_EXPERTS_DIR / args.env
+    out = args.out or expert_dir(args.env)
     stats = train_and_save(args.env, seed=args.seed, out_dir=out, total_timesteps=args.timesteps,
                            eval_episodes=args.eval_episodes, progress=not args.no_progress)
     for key in ("env_id", "seed", "total_timesteps", "train_wall_s", "eval_episodes", "mean_return", "std_return",

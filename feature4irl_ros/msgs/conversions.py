@@ -71,7 +71,7 @@ def feature_set_to_msg(fs: FeatureSet, stamp: Any = None, frame_id: str = "") ->
 
 def feature_set_to_rosbags(fs: FeatureSet, stamp: Any = None, frame_id: str = "") -> Any:
     """The same message as a rosbags typestore object (for :class:`BagWriter.write`)."""
-    from feature4irl_ros.msg_types import type_name, typestore
+    from feature4irl_ros.msgs.typestore import type_name, typestore
 
     store = typestore()
     sec, nanosec = _stamp_parts(stamp)

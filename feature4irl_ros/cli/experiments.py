@@ -23,12 +23,11 @@ from typing import Any
 
 import numpy as np
 
+from feature4irl_ros import locate
 from feature4irl_ros.core.spec_compare import matches_with_defaults
-from feature4irl_ros.core.tasks import task_settings
+from feature4irl_ros.core.tasks import task_settings, tasks_with
 
-REPO = Path(__file__).resolve().parents[1]
 METHODS = ("linear", "all", "random", "hand-picked", "proposed")
-TASKS = ("Pendulum-v1", "CartPole-v1", "Acrobot-v1")
 
 
 @dataclass(frozen=True)
@@ -69,7 +68,7 @@ def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int]
 
 
 def shipped_bag(env_id: str) -> Path:
-    path = REPO / "bags" / env_id
+    path = locate.shipped_bag(env_id)
     if not path.exists():
         raise FileNotFoundError(f"no shipped bag for {env_id} at {path}: record one with "
                                 f"`feature4irl record --env {env_id} --episodes N --out {path}`")
@@ -194,7 +193,7 @@ def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> 
     started_here = not ray.is_initialized()
     if started_here:
         ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": str(REPO)}})
+                 runtime_env={"env_vars": {"PYTHONPATH": str(locate.work_dir())}})
     try:
         remote = ray.remote(num_cpus=1)(run_one)
         pending = [remote.remote(dataclasses.asdict(spec), str(out)) for spec in specs]
@@ -305,7 +304,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser("experiments", help="reproduce Table II: feature methods × tasks × seeds")
     parser.add_argument("--name", default=None, help="results/<name>/ (default full or quick)")
     parser.add_argument("--quick", action="store_true", help="reduced grid (≤ 15 min on 2 cores)")
-    parser.add_argument("--tasks", nargs="+", default=None, choices=TASKS)
+    parser.add_argument("--tasks", nargs="+", default=None, choices=tasks_with("experiments"))
     parser.add_argument("--methods", nargs="+", default=None, choices=METHODS)
     parser.add_argument("--seeds", nargs="+", type=int, default=None)
     parser.add_argument("--retrain", default="warm", choices=("warm", "fresh"))
@@ -319,11 +318,11 @@ def _run(args: argparse.Namespace) -> int:
     import sys
 
     quick = bool(args.quick)
-    tasks = args.tasks or list(TASKS)
+    tasks = args.tasks or tasks_with("experiments")
     methods = args.methods or (["linear", "proposed"] if quick else list(METHODS))
     seeds = args.seeds or ([0] if quick else [0, 1, 2])
     name = args.name or ("quick" if quick else "full")
-    out = REPO / "results" / name
+    out = locate.work_dir() / "results" / name
     out.mkdir(parents=True, exist_ok=True)
     specs = make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain)
     print(f"[experiments] {len(specs)} runs -> {out} (backend {args.backend})", flush=True)
