@@ -86,7 +86,8 @@ class _Progress:
                  "gap_norm": msg.gap_norm, "wall_s": msg.wall_s}
         self.statuses.append(entry)
         if msg.phase == "epoch_done":
-            print(f"[irl] epoch {msg.epoch}/{msg.num_epochs}  true return {msg.true_return_mean:8.1f} "
+            # the rollouts' stochastic true return; the summary's per-epoch figures are the held-out evaluation
+            print(f"[irl] epoch {msg.epoch}/{msg.num_epochs}  rollout return {msg.true_return_mean:8.1f} "
                   f"± {msg.true_return_std:6.1f}  learned {msg.learned_return_mean:9.2f}  "
                   f"gap {msg.gap_norm:9.3f}  steps {msg.env_steps}  {msg.wall_s:6.1f} s", flush=True)
         elif msg.phase != self._last_phase and msg.phase not in ("training", "rollouts", "update"):
