@@ -65,7 +65,7 @@ def test_no_module_finds_files_relative_to_itself() -> None:
 
 @pytest.mark.parametrize(("relative", "source", "expected"), [
     ("core/x.py", "import rclpy\n", "only nodes/"),
-    ("core/x.py", "def f():\n    from feature4irl_ros.bags.reader import read_demonstrations\n", "must not import bags"),
+    ("core/x.py", "def f():\n    from feature4irl_ros.bags import reader\n", "must not import bags"),
     ("bags/x.py", "from feature4irl_ros.nodes import qos\n", "must not import nodes"),
     ("msgs/x.py", "from rclpy.node import Node\n", "only nodes/"),
 ])

@@ -99,7 +99,8 @@ def print_summary(summary: dict[str, Any]) -> None:
     """Human-readable end-of-run summary."""
     print(f"\n== {summary['env_id']} (seed {summary['seed']}) ==")
     print("features chosen: " + ", ".join(f"{f['name']} (F={f['score']:.1f})" for f in summary["features"]))
-    print("held-out return per epoch (deterministic, true reward; rollout return where not evaluated): " + ", ".join(f"{r:.1f}" for r in summary["epoch_returns"]))
+    print("held-out return per epoch (deterministic, true reward; rollout return where not evaluated): "
+          + ", ".join(f"{r:.1f}" for r in summary["epoch_returns"]))
     print(f"expert return:  {summary['expert_return_mean']:.1f} ± {summary['expert_return_std']:.1f} "
           f"({summary['expert_episodes']} recorded episodes)")
     print(f"learned return: {summary['learned_return_mean']:.1f} ± {summary['learned_return_std']:.1f} "

@@ -229,9 +229,15 @@ def _load_model(path: Path, algo: str) -> BaseAlgorithm:
 
 
 def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = None, progress: bool = False,
-                 overrides: dict[str, Any] | None = None) -> ExpertPolicy:
-    """Trains PPO/SAC on the true reward with the task table's ``expert`` hyperparameters."""
+                 overrides: dict[str, Any] | None = None, progress_every_s: float = 30.0) -> ExpertPolicy:
+    """Trains PPO/SAC on the true reward with the task table's ``expert`` hyperparameters.
+
+    ``progress``: SB3's progress bar; otherwise a progress line on stderr every ``progress_every_s``
+    seconds (0 = silent).
+    """
     import torch
+
+    from feature4irl_ros.core.sb3_settings import ProgressLine, policy_kwargs_from_json
 
     torch.set_num_threads(1)
     settings = task_settings(env_id)["expert"]
@@ -242,8 +248,13 @@ def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = No
     if settings.get("normalize"):
         venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=float(hyper.get("gamma", 0.99)))
     kwargs = {key: _schedule(value) for key, value in hyper.items()}
+    if "policy_kwargs" in kwargs:
+        kwargs["policy_kwargs"] = policy_kwargs_from_json(kwargs["policy_kwargs"])
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **kwargs)
-    model.learn(total_timesteps=int(total_timesteps or settings["total_timesteps"]), progress_bar=progress)
+    steps = int(total_timesteps or settings["total_timesteps"])
+    callback = ProgressLine(f"train-expert {env_id}", steps, every_s=progress_every_s) \
+        if progress_every_s > 0 and not progress else None
+    model.learn(total_timesteps=steps, progress_bar=progress, callback=callback)
     obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
     clip = venv.clip_obs if isinstance(venv, VecNormalize) else 10.0
     return ExpertPolicy(model, obs_rms, clip)
