@@ -1,0 +1,51 @@
+"""A feature set on a robot's joint-state layout, evaluated on the MuJoCo env's observation by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from feature4irl_ros.core.feature_set import FeatureSet
+from feature4irl_ros.core.state_map import StateMapError, map_onto_observation, used_state_entries
+from feature4irl_ros.core.tasks import task_settings
+
+HOPPER_JOINTS = ("rootx", "rootz", "rooty", "thigh_joint", "leg_joint", "foot_joint")
+JOINT_STATE_NAMES = tuple(f"{j}.position" for j in HOPPER_JOINTS) + tuple(f"{j}.velocity" for j in HOPPER_JOINTS)
+
+
+def joint_state_features(names: list[str]) -> FeatureSet:
+    return FeatureSet.from_names(names, state_dim=len(JOINT_STATE_NAMES), state_names=JOINT_STATE_NAMES)
+
+
+def test_used_entries_are_the_ones_the_chosen_features_read() -> None:
+    features = joint_state_features(["s3^2", "s1*s9", "1"])
+    assert used_state_entries(features) == (1, 3, 9)
+
+
+def test_joint_state_features_read_the_same_joints_from_the_hopper_observation() -> None:
+    observation_names = task_settings("Hopper-v5")["state_names"]
+    features = joint_state_features(["s3^2", "s1*s9", "s6"])  # thigh pos², rootz pos·thigh vel, rootx vel
+    on_obs = map_onto_observation(features, observation_names, env_id="Hopper-v5")
+    obs = np.random.default_rng(0).normal(size=(5, len(observation_names)))
+    column = {name: obs[:, i] for i, name in enumerate(observation_names)}
+    expected = np.stack([column["thigh_joint.position"] ** 2,
+                         column["rootz.position"] * column["thigh_joint.velocity"],
+                         column["rootx.velocity"]], axis=1)
+    np.testing.assert_allclose(on_obs(obs), expected)
+    assert on_obs.names == ("thigh_joint.position^2", "rootz.position*thigh_joint.velocity", "rootx.velocity")
+    assert on_obs.state_dim == 11
+
+
+def test_a_used_joint_the_observation_lacks_is_named_with_both_name_sets() -> None:
+    observation_names = task_settings("Hopper-v5")["state_names"]
+    features = joint_state_features(["s0^2"])  # rootx.position: gymnasium's Hopper leaves it out
+    with pytest.raises(StateMapError) as error:
+        map_onto_observation(features, observation_names, env_id="Hopper-v5")
+    message = str(error.value)
+    assert "['rootx.position']" in message and "thigh_joint.velocity" in message and "Hopper-v5" in message
+
+
+def test_an_observation_of_the_wrong_size_is_refused() -> None:
+    on_obs = map_onto_observation(joint_state_features(["s3"]), task_settings("Hopper-v5")["state_names"])
+    with pytest.raises(StateMapError, match="11"):
+        on_obs(np.zeros((2, 10)))
