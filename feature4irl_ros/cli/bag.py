@@ -1,4 +1,4 @@
-"""``feature4irl bag info|play``."""
+"""``feature4irl bag info|play|export``."""
 
 from __future__ import annotations
 
@@ -31,6 +31,15 @@ def register(subparsers: Any) -> None:
                       help="with --rate 0, wait for acknowledgements after every BATCH messages")
     play.set_defaults(func=_play)
 
+    export = commands.add_parser("export", help="write a bag's demonstrations for another learner (imitation)")
+    export.add_argument("bags", nargs="+", help="bag directories or .mcap files")
+    export.add_argument("--format", choices=["imitation"], default="imitation",
+                        help="imitation: one .npz of observations, actions and episode ends (see bags/export.py)")
+    export.add_argument("--out", required=True, help="file to write, e.g. demos.npz")
+    export.add_argument("--env", default=None, help="gymnasium id (default: the env_id the bag records)")
+    export.add_argument("--state-topic", default=None, help="state topic (default: the bag's only state topic)")
+    export.set_defaults(func=_export)
+
 
 def _info(args: argparse.Namespace) -> int:
     from feature4irl_ros.bags.info import bag_info, format_info
@@ -45,4 +54,25 @@ def _play(args: argparse.Namespace) -> int:
 
     play_bag(args.bag, rate=args.rate, loop=args.loop, topics=args.topics, remap=parse_remaps(args.remap),
              wait_subscribers=args.wait_subscribers, wait_timeout_s=args.wait_timeout, batch=max(1, args.batch))
+    return 0
+
+
+def _export(args: argparse.Namespace) -> int:
+    import gymnasium as gym
+
+    from feature4irl_ros.bags.errors import BagError
+    from feature4irl_ros.bags.export import export_imitation
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.tasks import make_env
+
+    demos = read_demonstrations(args.bags, state_topic=args.state_topic)
+    env_id = args.env or demos.env_id
+    if not env_id:
+        raise BagError(f"{args.bags[0]} records no env id: pass --env with the gymnasium id of its actions")
+    env = make_env(env_id)
+    discrete = isinstance(env.action_space, gym.spaces.Discrete)
+    env.close()
+    counts = export_imitation(demos, args.out, discrete_actions=discrete)
+    for key, value in {"format": args.format, "env_id": env_id, **counts, "out": args.out}.items():
+        print(f"{key}={value}")
     return 0

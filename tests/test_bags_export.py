@@ -1,0 +1,66 @@
+"""`feature4irl bag export --format imitation` on a shipped bag: the file holds exactly the demonstrations."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from feature4irl_ros.bags.errors import BagError
+from feature4irl_ros.bags.export import FORMAT, export_imitation
+from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.locate import shipped_dir, source_checkout
+
+BAG = shipped_dir() / "Acrobot-v1"
+
+
+def test_export_holds_every_state_action_and_episode_end(tmp_path: Path) -> None:
+    out = tmp_path / "acrobot.npz"
+    cli = Path(sys.executable).parent / "feature4irl"
+    done = subprocess.run([str(cli), "bag", "export", str(BAG), "--out", str(out)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    demos = read_demonstrations(BAG)
+    data = np.load(out)
+    assert str(data["format"]) == FORMAT and str(data["env_id"]) == "Acrobot-v1"
+    assert json.loads(str(data["state_names"])) == list(demos.state_names)
+    assert f"episodes={len(demos)}" in done.stdout
+    for i, episode in enumerate(demos):
+        states = data["obs"][data["obs_offsets"][i]:data["obs_offsets"][i + 1]]
+        actions = data["acts"][data["act_offsets"][i]:data["act_offsets"][i + 1]]
+        np.testing.assert_array_equal(states, episode.states)
+        assert actions.dtype == np.int64 and len(actions) == len(states) - 1
+        np.testing.assert_array_equal(actions, episode.actions[:, 0])
+        assert bool(data["terminal"][i]) == episode.terminated
+    np.testing.assert_allclose(data["true_returns"], demos.true_returns())
+
+
+def test_episodes_without_actions_are_refused_with_the_fix(tmp_path: Path) -> None:
+    demos = Demonstrations((Episode(np.zeros((3, 2))),), ("a", "b"), "CartPole-v1")
+    with pytest.raises(BagError, match="episode 0 has no actions"):
+        export_imitation(demos, tmp_path / "x.npz", discrete_actions=True)
+
+
+PEERS_PYTHON = (source_checkout() or Path.cwd()) / ".venv-peers" / "bin" / "python"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not PEERS_PYTHON.exists(), reason="the peer venv is optional: bash tools/setup_peers.sh")
+def test_the_peer_venv_loads_the_export_as_imitation_trajectories(tmp_path: Path) -> None:
+    out = tmp_path / "acrobot.npz"
+    export_imitation(read_demonstrations(BAG), out, discrete_actions=True)
+    script = ("import sys; sys.path.insert(0, sys.argv[2]); from run_peers import load_trajectories; "
+              "env, trajs = load_trajectories(sys.argv[1]); "
+              "print(env, len(trajs), sum(len(t.acts) for t in trajs), type(trajs[0]).__name__)")
+    peers_dir = Path(__file__).resolve().parents[1] / "benchmarks" / "peers"
+    done = subprocess.run([str(PEERS_PYTHON), "-c", script, str(out), str(peers_dir)], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    demos = read_demonstrations(BAG)
+    assert done.stdout.split() == ["Acrobot-v1", str(len(demos)),
+                                   str(sum(e.length - 1 for e in demos)), "Trajectory"]
