@@ -10,6 +10,7 @@ import copy
 import functools
 import json
 from importlib import resources
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -58,6 +59,16 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env:
             f"unknown or unusable gymnasium id '{env_id}': {error}. "
             f"Tasks with tuned settings: {', '.join(known_tasks())}"
         ) from error
+
+
+def make_perturbed_env(env_id: str, settings: Mapping[str, float]) -> gym.Env:
+    """:func:`make_env` with ``KEY=VALUE`` dynamics changes applied (:mod:`feature4irl_ros.core.perturbation`)."""
+    from feature4irl_ros.core.perturbation import apply_perturbations
+
+    env = make_env(env_id)
+    derived = task_settings(env_id).get("perturbation", {}).get("derived")
+    apply_perturbations(env, settings, derived=derived)
+    return env
 
 
 def task_settings(env_id: str) -> dict[str, Any]:
