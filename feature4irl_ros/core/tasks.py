@@ -9,8 +9,8 @@ from __future__ import annotations
 import copy
 import functools
 import json
-from importlib import resources
 from collections.abc import Mapping
+from importlib import resources
 from typing import Any
 
 import gymnasium as gym
