@@ -16,8 +16,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from feature4irl_ros.bags.errors import BagDamageWarning, BagError
-from feature4irl_ros.bags.mcap_scan import scan_mcap
 from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.source import read_mcap
 from feature4irl_ros.bags.writer import BagWriter, EnvStateRecorder
 
 REPO = Path(__file__).resolve().parent.parent
@@ -106,7 +106,7 @@ def test_stopped_recorder_leaves_a_complete_bag(tmp_path: Path, signum: int) -> 
     out, _ = proc.communicate(timeout=20)
     assert "stopped" in out and proc.returncode == 0
     assert (bag / "metadata.yaml").is_file()
-    contents = scan_mcap(bag / "stopped.mcap")
+    contents = read_mcap(bag / "stopped.mcap")
     assert contents.complete and not contents.damage
     with warnings.catch_warnings():
         warnings.simplefilter("error")

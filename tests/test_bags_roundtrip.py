@@ -1,5 +1,5 @@
-"""Bag writing and reading: exact round trips, the fast CDR codec against rosbags, and an independent
-read with the ``mcap`` library and its ROS 2 decoder (the bags are standard MCAP with schemas)."""
+"""Bag writing and reading: exact round trips, the vectorised CDR decoder against rosbags, and independent
+reads with rosbags' Reader and the ``mcap`` library's ROS 2 decoder (the bags are standard MCAP with schemas)."""
 
 from __future__ import annotations
 
@@ -11,11 +11,11 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 
-from feature4irl_ros.bags.cdr import decode_env_states, encode_action, encode_env_state
-from feature4irl_ros.bags.mcap_scan import scan_mcap
 from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.source import read_mcap
 from feature4irl_ros.bags.writer import BagWriter, EnvStateRecorder, write_demonstrations
 from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.msgs.codec import CodecUnsupportedError, SequenceColumn, decode_columns, plan
 from feature4irl_ros.msgs.typestore import type_name, typestore
 
 FIXTURE = Path(__file__).resolve().parent / "data" / "fixture_bag"
@@ -114,19 +114,9 @@ def rosbags_env_state(v: dict) -> object:
     return store.types[type_name("EnvState")](header=header, **fields)
 
 
-def test_fast_cdr_matches_rosbags_byte_for_byte() -> None:
-    rng = np.random.default_rng(5)
-    store = typestore()
-    for i in range(300):
-        v = env_state_dict(rng, i)
-        ours = encode_env_state(**{**v, "env_id": v["env_id"].encode(), "frame_id": v["frame_id"].encode(),
-                                   "feature_set_id": v["feature_set_id"].encode()})
-        assert ours == store.serialize_cdr(rosbags_env_state(v), type_name("EnvState")), v
-    action = store.types[type_name("Action")](
-        header=store.types["std_msgs/msg/Header"](stamp=store.types["builtin_interfaces/msg/Time"](sec=3, nanosec=4),
-                                                  frame_id="f"), episode=9, step=2, data=np.array([1.5, -2.0]))
-    assert encode_action(stamp_ns=3 * 10**9 + 4, episode=9, step=2, data=[1.5, -2.0], frame_id=b"f") == \
-        store.serialize_cdr(action, type_name("Action"))
+def joined(blobs: list[bytes]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    sizes = np.array([len(b) for b in blobs])
+    return np.frombuffer(b"".join(blobs), dtype=np.uint8), np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes
 
 
 def test_vectorised_decoder_matches_rosbags() -> None:
@@ -137,21 +127,42 @@ def test_vectorised_decoder_matches_rosbags() -> None:
         v = env_state_dict(rng, i)
         v["observation"] = rng.normal(size=4).tolist()  # one state size, as in a real bag
         v["action"] = rng.normal(size=2).tolist() if i % 3 else []
-        v["env_id"] = "Same-v0"
+        v["env_id"] = "Same-v0" if i % 7 else "Other-v1"
         values.append(v)
     blobs = [store.serialize_cdr(rosbags_env_state(v), type_name("EnvState")) for v in values]
-    buf = np.frombuffer(b"".join(blobs), dtype=np.uint8)
-    sizes = np.array([len(b) for b in blobs])
-    cols = decode_env_states(buf, np.concatenate([[0], np.cumsum(sizes)[:-1]]), sizes)
-    assert cols.env_ids == ("Same-v0",)
+    cols = decode_columns(type_name("EnvState"), *joined(blobs))
+    assert cols["env_id"] == ("Other-v1", "Same-v0")
+    assert set(cols["header.frame_id"]) == {v["frame_id"] for v in values}
+    np.testing.assert_array_equal(cols["header.stamp.sec"], [v["stamp_ns"] // 10**9 for v in values])
+    np.testing.assert_array_equal(cols["header.stamp.nanosec"], [v["stamp_ns"] % 10**9 for v in values])
+    for name in ("episode", "step", "reward", "learned_reward", "reset_seed", "terminated", "truncated"):
+        np.testing.assert_array_equal(cols[name], [v[name] for v in values], err_msg=name)
+    assert isinstance(cols["observation"], SequenceColumn)
+    np.testing.assert_array_equal(cols["observation"].values, [v["observation"] for v in values])
+    np.testing.assert_array_equal(cols["action"].lengths, [len(v["action"]) for v in values])
     for i, v in enumerate(values):
-        assert cols.episode[i] == v["episode"] and cols.step[i] == v["step"]
-        np.testing.assert_array_equal(cols.observation[i], v["observation"])
-        assert bool(cols.has_action[i]) == bool(v["action"])
         if v["action"]:
-            np.testing.assert_array_equal(cols.action[i], v["action"])
-        assert cols.reward[i] == v["reward"] and cols.reset_seed[i] == v["reset_seed"]
-        assert (bool(cols.terminated[i]), bool(cols.truncated[i])) == (v["terminated"], v["truncated"])
+            np.testing.assert_array_equal(cols["action"].values[i], v["action"])
+
+
+def test_decoder_layout_comes_from_the_msg_files() -> None:
+    names = [step.name for step in plan(type_name("EnvState"))]
+    assert names == ["header.stamp.sec", "header.stamp.nanosec", "header.frame_id", "env_id", "episode", "step",
+                     "observation", "action", "reward", "learned_reward", "feature_set_id", "reset_seed",
+                     "terminated", "truncated"]
+    store = typestore()  # another message of the project decodes through the same table
+    header = store.types["std_msgs/msg/Header"](
+        stamp=store.types["builtin_interfaces/msg/Time"](sec=3, nanosec=4), frame_id="f")
+    blobs = [store.serialize_cdr(store.types[type_name("Action")](header=header, episode=9, step=s,
+                                                                  data=np.array([1.5, -s])), type_name("Action"))
+             for s in range(5)]
+    cols = decode_columns(type_name("Action"), *joined(blobs))
+    np.testing.assert_array_equal(cols["step"], np.arange(5))
+    np.testing.assert_array_equal(cols["data"].values, [[1.5, -s] for s in range(5)])
+    with pytest.raises(CodecUnsupportedError, match="sequences/arrays of strings"):
+        plan(type_name("FeatureSet"))  # string[] fields: rosbags' deserialiser reads those
+    with pytest.raises(CodecUnsupportedError, match="outside message"):
+        decode_columns(type_name("Action"), *joined([blobs[0][:-8]]))
 
 
 def test_independent_mcap_reader_sees_the_same_messages(tmp_path: Path) -> None:
@@ -195,9 +206,10 @@ def test_writer_topics_types_and_messages(tmp_path: Path) -> None:
         recorder.state(11, episode=0, step=0, observation=[1.0, 2.0])
         assert writer.message_count == 2
     assert writer.closed
-    contents = scan_mcap(tmp_path / "bag" / "bag.mcap")
+    contents = read_mcap(tmp_path / "bag" / "bag.mcap")
     assert contents.complete and not contents.damage
-    assert sorted(c.topic for c in contents.channels.values()) == ["/demo/episode", "/js", "/sim/action", "/sim/state"]
+    assert sorted(topic for topic, _ in contents.channels.values()) == ["/demo/episode", "/js", "/sim/action",
+                                                                        "/sim/state"]
     meta = (tmp_path / "bag" / "metadata.yaml").read_text()
     assert "version: 9" in meta and "storage_identifier: mcap" in meta and "env_id: x" in meta
 

@@ -18,7 +18,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import rclpy
 from rclpy.context import Context
 from rclpy.duration import Duration
@@ -98,23 +97,15 @@ def play_bag(
     if unknown:
         raise BagError(f"topics {', '.join(unknown)} are not in {bag.path}; its topics are: {bag.describe_topics()}")
     remap = dict(remap or {})
-    times_parts: list[np.ndarray] = []
-    topic_parts: list[np.ndarray] = []
-    data: list[bytes] = []
     names = sorted(chosen)
-    for contents, rows in bag.messages(chosen):
-        index = {cid: names.index(ch.topic) for cid, ch in contents.channels.items() if ch.topic in chosen}
-        times_parts.append(contents.log_time[rows])
-        topic_parts.append(np.array([index[int(c)] for c in contents.channel_id[rows]], dtype=np.int64))
-        data.extend(contents.data(int(i)) for i in rows)
-    if not data:
+    messages = bag.read(chosen)
+    if not messages.payloads:
         raise BagError(f"{bag.path} has no readable message on {', '.join(names)}")
-    times = np.concatenate(times_parts)
-    topic_of = np.concatenate(topic_parts)
-    order = np.argsort(times, kind="stable")
-    start_ns = int(times[order[0]])
-    schedule = [((int(times[i]) - start_ns) / 1e9, int(topic_of[i]), data[i]) for i in order.tolist()]
-    stats = PlayStats(recorded_duration_s=(int(times.max()) - start_ns) / 1e9)
+    start_ns = int(messages.log_time[0])
+    index = {name: k for k, name in enumerate(names)}
+    schedule = [((int(t) - start_ns) / 1e9, index[topic], data)
+                for topic, t, data in zip(messages.topic, messages.log_time.tolist(), messages.payloads, strict=True)]
+    stats = PlayStats(recorded_duration_s=(int(messages.log_time[-1]) - start_ns) / 1e9)
 
     own_context = context is None
     ctx = Context() if context is None else context

@@ -13,15 +13,35 @@ import numpy as np
 from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import DemonstrationError, Demonstrations, Episode
+from feature4irl_ros.msgs.codec import CodecUnsupportedError, decode_columns
 from feature4irl_ros.msgs.typestore import typestore
 
-from .cdr import EnvStateColumns, FastDecodeUnsupportedError, decode_env_states
 from .errors import BagDamageWarning, BagError
 from .source import Bag, open_bag
 from .states import ENV_STATE, EXTRACTORS, SUPPORTED_STATE_TYPES, foreign_states
 
 EPISODE_SUMMARY = "feature4irl_msgs/msg/EpisodeSummary"
 OnDamage = Literal["warn", "raise", "ignore"]
+
+
+@dataclass(frozen=True)
+class EnvStateColumns:
+    """Fields of N EnvState messages as columns (rows in log-time order).
+
+    observation: ``(N, d)``; action: ``(N, m)`` with NaN rows where a message has no action
+    (``has_action`` False); the rest ``(N,)``; ``env_ids`` the distinct task ids.
+    """
+
+    env_ids: tuple[str, ...]
+    episode: NDArray[np.int64]
+    step: NDArray[np.int64]
+    observation: NDArray[np.float64]
+    action: NDArray[np.float64]
+    has_action: NDArray[np.bool_]
+    reward: NDArray[np.float64]
+    reset_seed: NDArray[np.int64]
+    terminated: NDArray[np.bool_]
+    truncated: NDArray[np.bool_]
 
 
 @dataclass
@@ -62,34 +82,25 @@ def _pick_state_topic(bag: Bag, state_topic: str | None) -> str:
                    f"(topics: {bag.describe_topics()}; supported state types: {', '.join(SUPPORTED_STATE_TYPES)})")
 
 
-def _decode_env_states(bag: Bag, topic: str) -> tuple[EnvStateColumns, NDArray[np.int64]]:
-    """All EnvStates of ``topic`` (every file) as columns in log-time order, plus their log times."""
-    parts: list[EnvStateColumns] = []
-    times: list[NDArray[np.int64]] = []
-    for contents, rows in bag.messages({topic}):
-        if not len(rows):
-            continue
-        try:
-            parts.append(decode_env_states(contents.buf, contents.data_start[rows], contents.data_size[rows]))
-        except FastDecodeUnsupportedError:
-            parts.append(_decode_env_states_slow(bag, topic, [contents.data(i) for i in rows.tolist()]))
-        times.append(contents.log_time[rows])
-    if not parts:
+def _decode_env_states(bag: Bag, topic: str) -> EnvStateColumns:
+    """All EnvStates of ``topic`` (every file) as columns in log-time order."""
+    messages = bag.read({topic})
+    if not messages.payloads:
         raise BagError(f"{bag.path}: no readable message on {topic}; topics: {bag.describe_topics()}")
-    dims = sorted({p.observation.shape[1] for p in parts})
-    acts = sorted({p.action.shape[1] for p in parts if p.action.shape[1]})
-    if len(dims) > 1 or len(acts) > 1:
-        raise BagError(f"{bag.path}: state vectors on {topic} vary in size ({dims}) or actions do ({acts}): "
-                       "one bag must hold one task; record tasks into separate bags")
-    m = acts[0] if acts else 0
-    cols = EnvStateColumns(
-        env_ids=tuple(sorted({e for p in parts for e in p.env_ids})),
-        **{name: np.concatenate([getattr(p, name) for p in parts]) for name in
-           ("episode", "step", "observation", "has_action", "reward", "reset_seed", "terminated", "truncated")},
-        action=np.concatenate([p.action if p.action.shape[1] == m else np.full((len(p.step), m), np.nan)
-                               for p in parts]),
-    )
-    return cols, np.concatenate(times)
+    try:
+        cols = decode_columns(ENV_STATE, *messages.joined())
+    except CodecUnsupportedError:
+        return _decode_env_states_slow(bag, topic, messages.payloads)
+    observation, action = cols["observation"], cols["action"]
+    if np.any(observation.lengths != observation.values.shape[1]) or observation.values.shape[1] == 0:
+        return _decode_env_states_slow(bag, topic, messages.payloads)  # names the message that differs
+    has_action = action.lengths > 0
+    actions = action.values.astype(np.float64)
+    actions[~has_action] = np.nan
+    return EnvStateColumns(
+        env_ids=cols["env_id"], episode=cols["episode"].astype(np.int64), step=cols["step"].astype(np.int64),
+        observation=observation.values, action=actions, has_action=has_action, reward=cols["reward"],
+        reset_seed=cols["reset_seed"], terminated=cols["terminated"], truncated=cols["truncated"])
 
 
 def _decode_env_states_slow(bag: Bag, topic: str, datas: list[bytes]) -> EnvStateColumns:
@@ -98,11 +109,11 @@ def _decode_env_states_slow(bag: Bag, topic: str, datas: list[bytes]) -> EnvStat
     msgs: list[Any] = [store.deserialize_cdr(d, ENV_STATE) for d in datas]
     dims = sorted({len(m.observation) for m in msgs})
     if len(dims) != 1 or dims[0] == 0:
-        first_bad = next(i for i, m in enumerate(msgs) if len(m.observation) != len(msgs[0].observation))
+        first_bad = next((i for i, m in enumerate(msgs) if len(m.observation) != len(msgs[0].observation)), 0)
         raise BagError(
             f"{bag.path}: state vectors on {topic} vary in size {dims} (message {first_bad}, episode "
-            f"{msgs[first_bad].episode} step {msgs[first_bad].step}): all states must have one size; "
-            "split the bag by task or re-record"
+            f"{msgs[first_bad].episode} step {msgs[first_bad].step}): all states must have one size of at least "
+            "1; split the bag by task or re-record"
         )
     act_dims = sorted({len(m.action) for m in msgs if len(m.action)})
     if len(act_dims) > 1:
@@ -133,10 +144,9 @@ def _summaries(bag: Bag, topic: str | None) -> dict[int, tuple[int, bool, bool]]
     names = [t for t in names if t in topics and topics[t].msgtype == EPISODE_SUMMARY]
     store = typestore()
     out = {}
-    for contents, rows in bag.messages(set(names)):
-        for i in rows.tolist():
-            msg: Any = store.deserialize_cdr(contents.data(i), EPISODE_SUMMARY)
-            out[int(msg.episode)] = (int(msg.length), bool(msg.terminated), bool(msg.truncated))
+    for data in bag.read(set(names)).payloads:
+        msg: Any = store.deserialize_cdr(data, EPISODE_SUMMARY)
+        out[int(msg.episode)] = (int(msg.length), bool(msg.terminated), bool(msg.truncated))
     return out
 
 
@@ -158,12 +168,7 @@ def _state_names(bag: Bag, env_id: str, d: int) -> tuple[str, ...]:
 
 
 def _env_state_episodes(bag: Bag, topic: str, episode_topic: str | None) -> BagEpisodes:
-    cols, times = _decode_env_states(bag, topic)
-    order = np.argsort(times, kind="stable")
-    if not np.all(order == np.arange(len(order))):
-        cols = EnvStateColumns(cols.env_ids, *(getattr(cols, f)[order] for f in
-                               ("episode", "step", "observation", "action", "has_action", "reward",
-                                "reset_seed", "terminated", "truncated")))
+    cols = _decode_env_states(bag, topic)
     if len(cols.env_ids) > 1:
         raise BagError(f"{bag.path}: {topic} mixes tasks {', '.join(cols.env_ids)}; record one task per bag")
     env_id = cols.env_ids[0] if cols.env_ids else ""
@@ -229,7 +234,7 @@ def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: fl
         if episode_topic not in topics:
             raise BagError(f"episode topic {episode_topic} is not in {bag.path}; its topics are: "
                            f"{bag.describe_topics()}")
-        marks = np.sort(np.concatenate([c.log_time[r] for c, r in bag.messages({episode_topic})]))
+        marks = bag.read({episode_topic}).log_time
         # A marker message ends the episode of the states received up to (and at) its time.
         segment = np.searchsorted(marks, times, side="left")
         keep = segment < len(marks)
@@ -254,7 +259,7 @@ def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: fl
 
 def _damage_report(bag: Bag, result: BagEpisodes) -> dict[str, Any]:
     unreadable = sum(c.unreadable_bytes for c in bag.files)
-    messages = sum(len(c.channel_id) for c in bag.files)
+    messages = bag.message_count
     return {
         "bag": str(bag.path), "problems": list(bag.problems), "messages_read": messages,
         "unreadable_bytes": unreadable, "episodes_read": len(result.episodes),
@@ -283,7 +288,7 @@ def bag_episodes(
     bag: Bag, *, state_topic: str | None = None, episode_topic: str | None = None, gap_s: float | None = None
 ) -> BagEpisodes:
     """Episodes of an opened bag (see :func:`read_demonstrations` for the rules)."""
-    if not bag.files or all(len(c.channel_id) == 0 for c in bag.files):
+    if bag.message_count == 0:
         detail = f" ({'; '.join(bag.problems)})" if bag.problems else ""
         raise BagError(f"{bag.path} holds no readable message{detail}: the .mcap is empty or truncated before "
                        "its first complete chunk; nothing can be recovered, re-record it")

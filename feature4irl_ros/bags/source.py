@@ -1,4 +1,9 @@
-"""Opening a bag: a rosbag2 directory (metadata.yaml + .mcap files) or a bare .mcap file."""
+"""Opening a bag: a rosbag2 directory (metadata.yaml + .mcap files) or a bare .mcap file.
+
+A complete .mcap is read with rosbags' ``Reader`` (messages) and mcap's ``make_reader`` (metadata
+records). A file rosbags cannot open (no footer or summary: a killed recorder, a cut copy) is read
+front to back with mcap's ``StreamReader`` up to its last complete record.
+"""
 
 from __future__ import annotations
 
@@ -7,11 +12,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
+from mcap.exceptions import EndOfFile, InvalidMagic
+from mcap.opcode import Opcode
+from mcap.reader import make_reader
+from mcap.records import Channel as McapChannel
+from mcap.records import Footer, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
 from numpy.typing import NDArray
-from ruamel.yaml import YAML
+from rosbags.rosbag2 import Reader, ReaderError
 
 from .errors import BagError
-from .mcap_scan import McapContents, scan_mcap
 
 CUSTOM_DATA_RECORD = "feature4irl"
 
@@ -25,12 +36,143 @@ class TopicInfo:
     count: int
 
 
+@dataclass(frozen=True)
+class Messages:
+    """Messages of some topics in log-time order (file order on ties): per row the topic, log time (ns) and CDR."""
+
+    topic: list[str]
+    log_time: NDArray[np.int64]
+    payloads: list[bytes]
+
+    def joined(self) -> tuple[NDArray[np.uint8], NDArray[np.int64], NDArray[np.int64]]:
+        """``(buf, starts, sizes)``: every payload in one buffer, row i at ``buf[starts[i]:starts[i] + sizes[i]]``."""
+        sizes = np.fromiter(map(len, self.payloads), dtype=np.int64, count=len(self.payloads))
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        return np.frombuffer(b"".join(self.payloads), dtype=np.uint8), starts, sizes
+
+
+@dataclass
+class McapFile:
+    """One .mcap file: channels (id -> (topic, type)), message counts per channel, metadata records.
+
+    ``damage`` is empty for a complete file; a damaged file's readable messages are in ``recovered``.
+    """
+
+    path: Path
+    channels: dict[int, tuple[str, str]]
+    counts: dict[int, int]
+    metadata: dict[str, dict[str, str]]
+    time_range_ns: tuple[int, int]
+    damage: str = ""
+    unreadable_bytes: int = 0
+    recovered: list[tuple[int, int, bytes]] = field(default_factory=list)  # (channel id, log time, CDR)
+
+    @property
+    def complete(self) -> bool:
+        return not self.damage
+
+    def read(self, topics: set[str]) -> list[tuple[str, int, bytes]]:
+        """(topic, log time, CDR) of every message on ``topics``, in file order."""
+        ids = {cid for cid, (topic, _) in self.channels.items() if topic in topics}
+        if not self.complete:
+            return [(self.channels[c][0], t, d) for c, t, d in self.recovered if c in ids]
+        try:
+            with Reader(self.path) as reader:
+                wanted = [c for c in reader.connections if c.id in ids]
+                return [(c.topic, t, d) for c, t, d in reader.messages(wanted)] if wanted else []
+        except ReaderError as error:
+            raise BagError(f"{self.path} is corrupt ({error}): re-copy or re-record it") from error
+
+
+def _complete_file(path: Path) -> McapFile:
+    """A file with footer and summary (rosbags opens it; raises ReaderError otherwise)."""
+    with Reader(path) as reader:
+        channels = {c.id: (c.topic, c.msgtype) for c in reader.connections}
+        counts = {c.id: c.msgcount for c in reader.connections}
+        span = (reader.start_time, reader.end_time - 1) if reader.message_count else (0, 0)
+    with path.open("rb") as handle:
+        metadata = {m.name: dict(m.metadata) for m in make_reader(handle).iter_metadata()}
+    return McapFile(path, channels, counts, metadata, span)
+
+
+def _damaged_file(path: Path) -> McapFile:
+    """Every record up to the first unreadable one, with mcap's StreamReader; what stopped it is ``damage``."""
+    size = path.stat().st_size
+    if size == 0:
+        raise BagError(f"{path} is empty: not an MCAP file (or cut before its first byte was flushed); "
+                       "pass a rosbag2 directory or a .mcap written by rosbag2/rosbags/this project")
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
+    metadata: dict[str, dict[str, str]] = {}
+    rows: list[tuple[int, int, bytes]] = []
+    damage, unreadable = "", 0
+    with path.open("rb") as handle:
+        records = StreamReader(handle).records
+        while True:
+            start = handle.tell()  # where the next top-level record begins
+            try:
+                record = next(records)
+            except StopIteration:
+                break
+            except InvalidMagic as error:
+                raise BagError(f"{path} does not start with the MCAP magic bytes: not an MCAP file; pass a "
+                               "rosbag2 directory or a .mcap written by rosbag2/rosbags/this project") from error
+            except Exception as error:  # a cut record: EndOfFile, struct, decompressor or mcap errors alike
+                if isinstance(error, EndOfFile) and start == size:
+                    damage = "file has no footer (the writer was stopped before closing)"
+                else:
+                    damage, unreadable = _cut_record(handle, start, size, error), size - start
+                break
+            if isinstance(record, Message):
+                rows.append((record.channel_id, record.log_time, record.data))
+            elif isinstance(record, Schema):
+                schemas[record.id] = record.name
+            elif isinstance(record, McapChannel):
+                channels[record.id] = (record.topic, schemas.get(record.schema_id, ""))
+            elif isinstance(record, Metadata):
+                metadata[record.name] = dict(record.metadata)
+            elif isinstance(record, Footer):
+                break
+    counts = dict.fromkeys(channels, 0)
+    for cid, _, _ in rows:
+        counts[cid] = counts.get(cid, 0) + 1
+    times = [t for _, t, _ in rows]
+    span = (min(times), max(times)) if times else (0, 0)
+    return McapFile(path, channels, counts, metadata, span, damage, unreadable, rows)
+
+
+def _cut_record(handle: Any, start: int, size: int, error: Exception) -> str:
+    handle.seek(start)
+    head = handle.read(9)
+    if start == 0:
+        return f"not readable as MCAP ({error})"
+    if len(head) < 9:
+        return f"file ends inside a record header at byte {start}"
+    opcode, length = head[0], int.from_bytes(head[1:], "little")
+    try:
+        name = Opcode(opcode).name.lower().replace("_", " ")
+    except ValueError:
+        name = f"op-{opcode:#04x}"
+    if start + 9 + length <= size:
+        return f"corrupt {name} record at byte {start} ({error})"
+    return (f"file ends inside a {name} record at byte {start} of {size} (the writer was stopped before "
+            "closing); its messages are lost")
+
+
+def read_mcap(path: Path) -> McapFile:
+    """One .mcap file, complete or damaged (damage is reported in the result, not raised)."""
+    try:
+        return _complete_file(path)
+    except ReaderError:
+        return _damaged_file(path)
+
+
 @dataclass
 class Bag:
     """The readable contents of one bag (one or more MCAP files)."""
 
     path: Path
-    files: list[McapContents]
+    files: list[McapFile]
     custom_data: dict[str, str] = field(default_factory=dict)
     metadata_yaml: dict[str, Any] | None = None
     problems: list[str] = field(default_factory=list)
@@ -39,14 +181,16 @@ class Bag:
     def damaged(self) -> bool:
         return bool(self.problems)
 
+    @property
+    def message_count(self) -> int:
+        return sum(sum(f.counts.values()) for f in self.files)
+
     def topics(self) -> dict[str, TopicInfo]:
         counts: dict[str, list[Any]] = {}
         for contents in self.files:
-            ids, n = np.unique(contents.channel_id, return_counts=True)
-            per_channel = dict(zip(ids.tolist(), n.tolist(), strict=True))
-            for cid, channel in contents.channels.items():
-                entry = counts.setdefault(channel.topic, [channel.msgtype, 0])
-                entry[1] += per_channel.get(cid, 0)
+            for cid, (topic, msgtype) in contents.channels.items():
+                entry = counts.setdefault(topic, [msgtype, 0])
+                entry[1] += contents.counts.get(cid, 0)
         return {topic: TopicInfo(topic, t, c) for topic, (t, c) in sorted(counts.items())}
 
     def describe_topics(self) -> str:
@@ -55,25 +199,24 @@ class Bag:
             return "(no topics)"
         return ", ".join(f"{t.topic} [{t.msgtype}, {t.count} msgs]" for t in topics.values())
 
-    def messages(self, topics: set[str] | None = None) -> list[tuple[McapContents, NDArray[np.int64]]]:
-        """Per file: the message rows on ``topics`` (all when None), in log-time order."""
-        out = []
-        for contents in self.files:
-            ids = [cid for cid, ch in contents.channels.items() if topics is None or ch.topic in topics]
-            out.append((contents, contents.messages_of(ids)))
-        return out
+    def read(self, topics: set[str]) -> Messages:
+        """Every message on ``topics`` (all files), in log-time order."""
+        rows = [row for contents in self.files for row in contents.read(topics)]
+        times = np.fromiter((t for _, t, _ in rows), dtype=np.int64, count=len(rows))
+        order = np.argsort(times, kind="stable").tolist()
+        return Messages([rows[i][0] for i in order], times[order], [rows[i][2] for i in order])
 
     def time_range_ns(self) -> tuple[int, int]:
-        times = [c.log_time for c in self.files if len(c.log_time)]
-        if not times:
+        spans = [f.time_range_ns for f in self.files if sum(f.counts.values())]
+        if not spans:
             return 0, 0
-        return int(min(t.min() for t in times)), int(max(t.max() for t in times))
+        return min(s for s, _ in spans), max(e for _, e in spans)
 
 
 def _load_yaml(path: Path) -> dict[str, Any]:
     try:
-        data = YAML(typ="safe").load(path.read_text())
-    except Exception as error:  # ruamel raises many types; all mean the same here
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
         raise BagError(f"{path} is not valid YAML ({error}); restore it from the recording or delete it "
                        "(the .mcap files are then read directly)") from error
     info = data.get("rosbag2_bagfile_information") if isinstance(data, dict) else None
@@ -82,17 +225,17 @@ def _load_yaml(path: Path) -> dict[str, Any]:
     return info
 
 
-def _custom_data(info: dict[str, Any] | None, files: list[McapContents]) -> dict[str, str]:
+def _custom_data(info: dict[str, Any] | None, files: list[McapFile]) -> dict[str, str]:
     if info is not None and isinstance(info.get("custom_data"), dict):
         return {str(k): str(v) for k, v in info["custom_data"].items()}
     for contents in files:
         serialized = contents.metadata.get("rosbag2", {}).get("serialized_metadata")
         if serialized:
             try:
-                meta = YAML(typ="safe").load(serialized)
+                meta = yaml.safe_load(serialized)
                 if isinstance(meta, dict) and isinstance(meta.get("custom_data"), dict):
                     return {str(k): str(v) for k, v in meta["custom_data"].items()}
-            except Exception:  # fall back to the record written at start
+            except yaml.YAMLError:  # fall back to the record written at start
                 pass
         if CUSTOM_DATA_RECORD in contents.metadata:
             return dict(contents.metadata[CUSTOM_DATA_RECORD])
@@ -142,11 +285,9 @@ def _mcap_files(path: Path) -> tuple[list[Path], dict[str, Any] | None, list[str
 
 
 def open_bag(path: Path | str) -> Bag:
-    """Scan a bag; damage (missing metadata.yaml, a cut-off .mcap) is listed in ``Bag.problems``."""
+    """Open a bag; damage (missing metadata.yaml, a cut-off .mcap) is listed in ``Bag.problems``."""
     path = Path(path)
     files, info, problems = _mcap_files(path)
-    contents = [scan_mcap(f) for f in files]
-    for c in contents:
-        if c.damage:
-            problems.append(f"{c.path.name}: {c.damage}")
+    contents = [read_mcap(f) for f in files]
+    problems += [f"{c.path.name}: {c.damage}" for c in contents if c.damage]
     return Bag(path, contents, _custom_data(info, contents), info, problems)

@@ -67,32 +67,32 @@ def foreign_states(bag: Bag, topic: str) -> tuple[NDArray[np.int64], NDArray[np.
     rows: list[NDArray[np.float64]] = []
     names: list[str] = []
     first_joints: list[str] | None = None
-    for contents, idx in bag.messages({topic}):
-        for i in idx.tolist():
-            msg: Any = store.deserialize_cdr(contents.data(i), msgtype)
-            vector, labels = extract(msg)
-            if msgtype == "sensor_msgs/msg/JointState":
-                joints = list(msg.name)
-                if first_joints is None:
-                    first_joints = joints
-                elif joints != first_joints and sorted(joints) == sorted(first_joints) and \
-                        len(msg.position) == len(joints):
-                    order = [joints.index(j) for j in first_joints]
-                    n = len(joints)
-                    parts = [vector[:n][order]]
-                    if len(vector) > n:
-                        parts.append(vector[n:][order])
-                    vector = np.concatenate(parts)
-            if rows and len(vector) != len(rows[0]):
-                raise BagError(
-                    f"{bag.path}: state vectors on {topic} vary in size: message 0 has {len(rows[0])} values, "
-                    f"message {len(rows)} (t={int(contents.log_time[i])} ns) has {len(vector)}. Record one fixed "
-                    "layout (for JointState: every joint, with velocities, in every message)"
-                )
-            if not rows:
-                names = labels
-            rows.append(vector)
-            times.append(int(contents.log_time[i]))
+    messages = bag.read({topic})
+    for data, log_time in zip(messages.payloads, messages.log_time.tolist(), strict=True):
+        msg: Any = store.deserialize_cdr(data, msgtype)
+        vector, labels = extract(msg)
+        if msgtype == "sensor_msgs/msg/JointState":
+            joints = list(msg.name)
+            if first_joints is None:
+                first_joints = joints
+            elif joints != first_joints and sorted(joints) == sorted(first_joints) and \
+                    len(msg.position) == len(joints):
+                order = [joints.index(j) for j in first_joints]
+                n = len(joints)
+                parts = [vector[:n][order]]
+                if len(vector) > n:
+                    parts.append(vector[n:][order])
+                vector = np.concatenate(parts)
+        if rows and len(vector) != len(rows[0]):
+            raise BagError(
+                f"{bag.path}: state vectors on {topic} vary in size: message 0 has {len(rows[0])} values, "
+                f"message {len(rows)} (t={log_time} ns) has {len(vector)}. Record one fixed "
+                "layout (for JointState: every joint, with velocities, in every message)"
+            )
+        if not rows:
+            names = labels
+        rows.append(vector)
+        times.append(log_time)
     if not rows:
         raise BagError(f"{bag.path}: topic {topic} has no readable messages; topics: {bag.describe_topics()}")
     states = np.stack(rows)
@@ -100,5 +100,4 @@ def foreign_states(bag: Bag, topic: str) -> tuple[NDArray[np.int64], NDArray[np.
         raise BagError(f"{bag.path}: messages on {topic} carry no values (empty state vectors)")
     if len(names) != states.shape[1]:
         names = [f"s{i}" for i in range(states.shape[1])]
-    by_time = np.argsort(np.array(times), kind="stable")
-    return np.array(times, dtype=np.int64)[by_time], states[by_time], tuple(names)
+    return np.array(times, dtype=np.int64), states, tuple(names)
