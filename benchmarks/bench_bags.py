@@ -1,4 +1,5 @@
-"""Bag speed and size: write/read throughput of EnvState recordings and MB per 100k steps.
+"""Bag speed and size: write/read throughput of EnvState recordings, MB per 100k steps, and the vectorised
+EnvState decoder (``feature4irl_ros.msgs.codec``) beside rosbags' ``deserialize_cdr`` on the same messages.
 
 Prints ``name=value`` lines. Demonstrations come from the cached CartPole-v1 expert when it exists
 (``.cache/experts/``; ``--source expert`` trains it if missing), otherwise from a seeded random policy.
@@ -16,8 +17,11 @@ from pathlib import Path
 import numpy as np
 
 from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.source import open_bag
 from feature4irl_ros.bags.writer import write_demonstrations
 from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.msgs.codec import decode_columns
+from feature4irl_ros.msgs.typestore import type_name, typestore
 
 ENV_ID = "CartPole-v1"
 
@@ -70,6 +74,16 @@ def main() -> None:
             back = read_demonstrations(bag)
             read_s.append(time.perf_counter() - start)
         assert back.total_states == n_states
+        messages = open_bag(bag).read({"/sim/state"})
+        payloads = messages.payloads
+        start = time.perf_counter()
+        decode_columns(type_name("EnvState"), *messages.joined())
+        codec_s = time.perf_counter() - start
+        store, sample = typestore(), payloads[:20_000]
+        start = time.perf_counter()
+        for data in sample:
+            store.deserialize_cdr(data, type_name("EnvState"))
+        rosbags_s = (time.perf_counter() - start) * len(payloads) / len(sample)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
     print(f"source={label}")
@@ -80,6 +94,8 @@ def main() -> None:
     print(f"write_msgs_per_s={n_messages / min(write_s):.0f}")
     print(f"read_msgs_per_s={n_states / min(read_s[1:]):.0f}")
     print(f"read_cold_s={read_s[0]:.3f}")
+    print(f"decode_codec_msgs_per_s={len(payloads) / codec_s:.0f}")  # includes joining the payloads
+    print(f"decode_rosbags_msgs_per_s={len(payloads) / rosbags_s:.0f}")
     print(f"bag_mb={size / 1e6:.3f}")
     print(f"mb_per_100k_steps={size / 1e6 * 100_000 / n_states:.3f}")
 

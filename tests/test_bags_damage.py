@@ -233,3 +233,25 @@ def test_writer_refuses_to_overwrite_and_writes_after_close(tmp_path: Path) -> N
         BagWriter(tmp_path / "bag")
     with BagWriter(tmp_path / "bag2", flush_every_s=0) as other, pytest.raises(BagError, match="add_topic"):
         other.write_cdr("/nope", b"", 0)
+
+
+def test_flush_hands_written_messages_to_the_os_before_close(tmp_path: Path) -> None:
+    """The storage seam: nothing but custom_data is on disk before a flush, every message after it."""
+    writer = BagWriter(tmp_path / "bag", custom_data={"env_id": "Toy-v0"}, flush_every_s=0)
+    rec = EnvStateRecorder(writer, env_id="Toy-v0")
+    for step in range(STEPS + 1):
+        rec.state(step, episode=0, step=step, observation=[0.0, float(step), 0.5], action=[float(step)] if step else [],
+                  reward=1.0 if step else 0.0, truncated=step == STEPS)
+    live = tmp_path / "bag" / "bag.mcap"
+    snapshot = tmp_path / "snapshot.mcap"
+    shutil.copy(live, snapshot)
+    with pytest.raises(BagError, match="no readable message"):
+        read_demonstrations(snapshot)
+    assert read_mcap(snapshot).metadata["feature4irl"]["env_id"] == "Toy-v0"  # custom_data written up front
+    writer.flush()
+    assert writer.flushed_messages == STEPS + 1
+    shutil.copy(live, snapshot)
+    with pytest.warns(BagDamageWarning, match="no footer"):
+        demos = read_demonstrations(snapshot)
+    assert len(demos) == 1 and demos.metadata["custom_data"][0]["env_id"] == "Toy-v0"
+    writer.close()

@@ -232,3 +232,45 @@ def test_custom_data_must_be_strings(tmp_path: Path, bad: object) -> None:
 
     with pytest.raises(BagError, match="custom_data"):
         BagWriter(tmp_path / "bag", custom_data=bad if isinstance(bad, dict) else {"k": 3})  # type: ignore[dict-item]
+
+
+def test_file_without_message_indexes_reads_front_to_back(tmp_path: Path) -> None:
+    """The bulk path needs the chunks' message indexes; a file without them reads through mcap's StreamReader."""
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+    from mcap.writer import IndexType
+    from mcap.writer import Writer as McapWriter
+
+    demos = random_demos(8, n=3)
+    bag = write_demonstrations(tmp_path / "bag", demos, env_id="Toy-v0")
+    bare = tmp_path / "unindexed.mcap"
+    with open(bag / "bag.mcap", "rb") as source, open(bare, "wb") as target:
+        out = McapWriter(target, index_types=IndexType.CHUNK)
+        out.start(profile="ros2", library="test")
+        for record in StreamReader(source).records:
+            if isinstance(record, Schema):
+                out.register_schema(record.name, record.encoding, record.data)
+            elif isinstance(record, Channel):
+                out.register_channel(record.topic, record.message_encoding, record.schema_id, record.metadata)
+            elif isinstance(record, Message):
+                out.add_message(record.channel_id, record.log_time, record.data, record.publish_time)
+        out.finish()
+    contents = read_mcap(bare)
+    assert contents.complete and contents.summary is not None and contents.summary.chunk_indexes
+    assert not any(c.message_index_offsets for c in contents.summary.chunk_indexes)
+    assert_same_episodes(demos, read_demonstrations(bare))
+
+
+def test_bags_read_with_rosbags_reader(tmp_path: Path) -> None:
+    from rosbags.rosbag2 import Reader
+
+    demos = random_demos(9, n=3)
+    path = write_demonstrations(tmp_path / "bag", demos, env_id="Toy-v0", custom_data={"seed": "9"})
+    store = typestore()
+    with Reader(path) as reader:
+        assert reader.message_count == demos.total_states + sum(len(e.actions) for e in demos) + len(demos)
+        states = [store.deserialize_cdr(data, conn.msgtype) for conn, _, data in reader.messages()
+                  if conn.topic == "/sim/state"]
+        custom = reader.storage.metadata.custom
+    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.all_states())
+    assert custom is not None and custom["seed"] == "9" and custom["env_id"] == "Toy-v0"

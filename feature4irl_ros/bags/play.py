@@ -99,7 +99,7 @@ def play_bag(
     remap = dict(remap or {})
     names = sorted(chosen)
     messages = bag.read(chosen)
-    if not messages.payloads:
+    if not len(messages):
         raise BagError(f"{bag.path} has no readable message on {', '.join(names)}")
     start_ns = int(messages.log_time[0])
     index = {name: k for k, name in enumerate(names)}

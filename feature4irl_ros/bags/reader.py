@@ -85,7 +85,7 @@ def _pick_state_topic(bag: Bag, state_topic: str | None) -> str:
 def _decode_env_states(bag: Bag, topic: str) -> EnvStateColumns:
     """All EnvStates of ``topic`` (every file) as columns in log-time order."""
     messages = bag.read({topic})
-    if not messages.payloads:
+    if not len(messages):
         raise BagError(f"{bag.path}: no readable message on {topic}; topics: {bag.describe_topics()}")
     try:
         cols = decode_columns(ENV_STATE, *messages.joined())

@@ -1,8 +1,9 @@
 """Opening a bag: a rosbag2 directory (metadata.yaml + .mcap files) or a bare .mcap file.
 
-A complete .mcap is read with rosbags' ``Reader`` (messages) and mcap's ``make_reader`` (metadata
-records). A file rosbags cannot open (no footer or summary: a killed recorder, a cut copy) is read
-front to back with mcap's ``StreamReader`` up to its last complete record.
+A complete .mcap is opened with rosbags' ``Reader`` (topics, counts, time range) and mcap's
+``make_reader`` (metadata records, summary); its messages come in bulk through :mod:`.chunks`. A file
+rosbags cannot open (no footer or summary: a killed recorder, a cut copy), or one without usable
+message indexes, is read front to back with mcap's ``StreamReader``, up to its last complete record.
 """
 
 from __future__ import annotations
@@ -19,9 +20,11 @@ from mcap.reader import make_reader
 from mcap.records import Channel as McapChannel
 from mcap.records import Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
+from mcap.summary import Summary
 from numpy.typing import NDArray
 from rosbags.rosbag2 import Reader, ReaderError
 
+from .chunks import indexed_payloads
 from .errors import BagError
 
 CUSTOM_DATA_RECORD = "feature4irl"
@@ -38,17 +41,40 @@ class TopicInfo:
 
 @dataclass(frozen=True)
 class Messages:
-    """Messages of some topics in log-time order (file order on ties): per row the topic, log time (ns) and CDR."""
+    """Messages of some topics in log-time order (file order on ties).
 
-    topic: list[str]
+    Row i: topic ``topics[topic_index[i]]``, ``log_time[i]`` (ns), CDR bytes ``buf[starts[i]:starts[i] + sizes[i]]``.
+    """
+
+    topics: list[str]
+    topic_index: NDArray[np.int64]
     log_time: NDArray[np.int64]
-    payloads: list[bytes]
+    buf: NDArray[np.uint8]
+    starts: NDArray[np.int64]
+    sizes: NDArray[np.int64]
+
+    def __len__(self) -> int:
+        return len(self.log_time)
 
     def joined(self) -> tuple[NDArray[np.uint8], NDArray[np.int64], NDArray[np.int64]]:
-        """``(buf, starts, sizes)``: every payload in one buffer, row i at ``buf[starts[i]:starts[i] + sizes[i]]``."""
-        sizes = np.fromiter(map(len, self.payloads), dtype=np.int64, count=len(self.payloads))
-        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
-        return np.frombuffer(b"".join(self.payloads), dtype=np.uint8), starts, sizes
+        return self.buf, self.starts, self.sizes
+
+    @property
+    def payloads(self) -> list[bytes]:
+        return [self.buf[a:a + n].tobytes() for a, n in zip(self.starts.tolist(), self.sizes.tolist(), strict=True)]
+
+    @property
+    def topic(self) -> list[str]:
+        return [self.topics[k] for k in self.topic_index.tolist()]
+
+
+def _messages(topics: list[str], rows: list[tuple[int, int, bytes]]) -> Messages:
+    """Messages from (topic index, log time, CDR) rows, sorted by log time."""
+    sizes = np.fromiter((len(d) for _, _, d in rows), dtype=np.int64, count=len(rows))
+    return Messages(topics, np.array([k for k, _, _ in rows], dtype=np.int64).reshape(-1),
+                    np.array([t for _, t, _ in rows], dtype=np.int64).reshape(-1),
+                    np.frombuffer(b"".join(d for _, _, d in rows), dtype=np.uint8),
+                    np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64), sizes)
 
 
 @dataclass
@@ -66,22 +92,23 @@ class McapFile:
     damage: str = ""
     unreadable_bytes: int = 0
     recovered: list[tuple[int, int, bytes]] = field(default_factory=list)  # (channel id, log time, CDR)
+    summary: Summary | None = None
 
     @property
     def complete(self) -> bool:
         return not self.damage
 
-    def read(self, topics: set[str]) -> list[tuple[str, int, bytes]]:
-        """(topic, log time, CDR) of every message on ``topics``, in file order."""
-        ids = {cid for cid, (topic, _) in self.channels.items() if topic in topics}
-        if not self.complete:
-            return [(self.channels[c][0], t, d) for c, t, d in self.recovered if c in ids]
-        try:
-            with Reader(self.path) as reader:
-                wanted = [c for c in reader.connections if c.id in ids]
-                return [(c.topic, t, d) for c, t, d in reader.messages(wanted)] if wanted else []
-        except ReaderError as error:
-            raise BagError(f"{self.path} is corrupt ({error}): re-copy or re-record it") from error
+    def read(self, topics: list[str]) -> Messages:
+        """Every message on ``topics`` (``topic_index`` into that list), in file order."""
+        index = {cid: topics.index(topic) for cid, (topic, _) in self.channels.items() if topic in topics}
+        found = indexed_payloads(self.path, self.summary, index) if self.summary is not None else None
+        if found is None:  # damaged, or no usable message index: every record, front to back
+            rows = self.recovered if not self.complete else _stream_read(self.path).recovered
+            return _messages(topics, [(index[c], t, d) for c, t, d in rows if c in index])
+        buf, channel, log_time, starts, sizes = found
+        lookup = np.zeros(max(index, default=0) + 1, dtype=np.int64)
+        lookup[list(index)] = list(index.values())
+        return Messages(topics, lookup[channel], log_time, buf, starts, sizes)
 
 
 def _complete_file(path: Path) -> McapFile:
@@ -91,11 +118,13 @@ def _complete_file(path: Path) -> McapFile:
         counts = {c.id: c.msgcount for c in reader.connections}
         span = (reader.start_time, reader.end_time - 1) if reader.message_count else (0, 0)
     with path.open("rb") as handle:
-        metadata = {m.name: dict(m.metadata) for m in make_reader(handle).iter_metadata()}
-    return McapFile(path, channels, counts, metadata, span)
+        mcap_reader = make_reader(handle)
+        metadata = {m.name: dict(m.metadata) for m in mcap_reader.iter_metadata()}
+        summary = mcap_reader.get_summary()
+    return McapFile(path, channels, counts, metadata, span, summary=summary)
 
 
-def _damaged_file(path: Path) -> McapFile:
+def _stream_read(path: Path) -> McapFile:
     """Every record up to the first unreadable one, with mcap's StreamReader; what stopped it is ``damage``."""
     size = path.stat().st_size
     if size == 0:
@@ -164,7 +193,7 @@ def read_mcap(path: Path) -> McapFile:
     try:
         return _complete_file(path)
     except ReaderError:
-        return _damaged_file(path)
+        return _stream_read(path)
 
 
 @dataclass
@@ -200,11 +229,16 @@ class Bag:
         return ", ".join(f"{t.topic} [{t.msgtype}, {t.count} msgs]" for t in topics.values())
 
     def read(self, topics: set[str]) -> Messages:
-        """Every message on ``topics`` (all files), in log-time order."""
-        rows = [row for contents in self.files for row in contents.read(topics)]
-        times = np.fromiter((t for _, t, _ in rows), dtype=np.int64, count=len(rows))
-        order = np.argsort(times, kind="stable").tolist()
-        return Messages([rows[i][0] for i in order], times[order], [rows[i][2] for i in order])
+        """Every message on ``topics`` (all files), in log-time order (file order on ties)."""
+        names = sorted(topics)
+        parts = [contents.read(names) for contents in self.files]
+        bases = np.cumsum([0] + [len(p.buf) for p in parts])
+        log_time = np.concatenate([p.log_time for p in parts])
+        order = np.argsort(log_time, kind="stable")
+        return Messages(names, np.concatenate([p.topic_index for p in parts])[order], log_time[order],
+                        np.concatenate([p.buf for p in parts]),
+                        np.concatenate([p.starts + base for p, base in zip(parts, bases, strict=False)])[order],
+                        np.concatenate([p.sizes for p in parts])[order])
 
     def time_range_ns(self) -> tuple[int, int]:
         spans = [f.time_range_ns for f in self.files if sum(f.counts.values())]

@@ -81,6 +81,10 @@ def _gather(buf: NDArray[np.uint8], pos: NDArray[np.int64], type_: str, count: i
 
 def _distinct_strings(buf: NDArray[np.uint8], pos: NDArray[np.int64], lengths: NDArray[np.int64]) -> tuple[str, ...]:
     """Sorted distinct values of the strings at ``pos`` (``lengths`` without the NUL)."""
+    first = int(lengths[0])
+    block = buf[pos[:, None] + np.arange(first, dtype=np.int64)] if np.all(lengths == first) else None
+    if block is not None and np.all(block == block[:1]):
+        return (block[0].tobytes().decode("utf-8", "replace"),)  # the usual case: one value
     values: set[bytes] = set()
     for length in np.unique(lengths).tolist():
         rows = pos[lengths == length]
