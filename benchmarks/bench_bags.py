@@ -1,5 +1,6 @@
 """Bag speed and size: write/read throughput of EnvState recordings, MB per 100k steps, and the vectorised
-EnvState decoder (``feature4irl_ros.msgs.codec``) beside rosbags' ``deserialize_cdr`` on the same messages.
+EnvState decoder (``feature4irl_ros.msgs.codec``) beside rosbags' ``deserialize_cdr`` and the bulk payload
+reader (``feature4irl_ros.bags.chunks``) beside rosbags' ``Reader.messages``, on the same messages.
 
 Prints ``name=value`` lines. Demonstrations come from the cached CartPole-v1 expert when it exists
 (``.cache/experts/``; ``--source expert`` trains it if missing), otherwise from a seeded random policy.
@@ -15,6 +16,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from rosbags.rosbag2 import Reader
 
 from feature4irl_ros.bags.reader import read_demonstrations
 from feature4irl_ros.bags.source import open_bag
@@ -74,8 +76,15 @@ def main() -> None:
             back = read_demonstrations(bag)
             read_s.append(time.perf_counter() - start)
         assert back.total_states == n_states
+        start = time.perf_counter()
         messages = open_bag(bag).read({"/sim/state"})
+        bulk_s = time.perf_counter() - start
+        start = time.perf_counter()
+        with Reader(bag) as reader:
+            raw = [data for _, _, data in reader.messages([c for c in reader.connections if c.topic == "/sim/state"])]
+        rosbags_reader_s = time.perf_counter() - start
         payloads = messages.payloads
+        assert raw == payloads
         start = time.perf_counter()
         decode_columns(type_name("EnvState"), *messages.joined())
         codec_s = time.perf_counter() - start
@@ -94,6 +103,8 @@ def main() -> None:
     print(f"write_msgs_per_s={n_messages / min(write_s):.0f}")
     print(f"read_msgs_per_s={n_states / min(read_s[1:]):.0f}")
     print(f"read_cold_s={read_s[0]:.3f}")
+    print(f"payloads_bulk_msgs_per_s={len(payloads) / bulk_s:.0f}")  # bags/chunks.py
+    print(f"payloads_rosbags_reader_msgs_per_s={len(payloads) / rosbags_reader_s:.0f}")
     print(f"decode_codec_msgs_per_s={len(payloads) / codec_s:.0f}")  # includes joining the payloads
     print(f"decode_rosbags_msgs_per_s={len(payloads) / rosbags_s:.0f}")
     print(f"bag_mb={size / 1e6:.3f}")
