@@ -1,6 +1,8 @@
-"""Bag speed and size: write/read throughput of EnvState recordings, MB per 100k steps, and the vectorised
-EnvState decoder (``feature4irl_ros.msgs.codec``) beside rosbags' ``deserialize_cdr`` and the bulk payload
-reader (``feature4irl_ros.bags.chunks``) beside rosbags' ``Reader.messages``, on the same messages.
+"""Bag speed and size: write throughput (``write_demonstrations``, serialising every message, and the
+recorder's ``BagWriter.write_cdr`` of received CDR), read throughput of EnvState recordings, MB per
+100k steps, and the two fast paths beside the library calls they replace, on the same messages: the
+vectorised EnvState decoder (``feature4irl_ros.msgs.codec``) beside rosbags' ``deserialize_cdr`` and the
+bulk payload reader (``feature4irl_ros.bags.chunks``) beside rosbags' ``Reader.messages``.
 
 Prints ``name=value`` lines. Demonstrations come from the cached CartPole-v1 expert when it exists
 (``.cache/experts/``; ``--source expert`` trains it if missing), otherwise from a seeded random policy.
@@ -20,7 +22,7 @@ from rosbags.rosbag2 import Reader
 
 from feature4irl_ros.bags.reader import read_demonstrations
 from feature4irl_ros.bags.source import open_bag
-from feature4irl_ros.bags.writer import write_demonstrations
+from feature4irl_ros.bags.writer import BagWriter, write_demonstrations
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.msgs.codec import decode_columns
 from feature4irl_ros.msgs.typestore import type_name, typestore
@@ -85,6 +87,15 @@ def main() -> None:
         rosbags_reader_s = time.perf_counter() - start
         payloads = messages.payloads
         assert raw == payloads
+        every = open_bag(bag).read({"/sim/state", "/sim/action", "/demo/episode"})
+        types = {"/sim/state": "EnvState", "/sim/action": "Action", "/demo/episode": "EpisodeSummary"}
+        start = time.perf_counter()
+        with BagWriter(workdir / "recorded", custom_data={"env_id": ENV_ID}) as writer:
+            for topic, msg_type in types.items():
+                writer.add_topic(topic, msg_type)
+            for topic, log_time, data in zip(every.topic, every.log_time.tolist(), every.payloads, strict=True):
+                writer.write_cdr(topic, data, log_time)  # what the expert node does with the CDR it receives
+        write_cdr_s = time.perf_counter() - start
         start = time.perf_counter()
         decode_columns(type_name("EnvState"), *messages.joined())
         codec_s = time.perf_counter() - start
@@ -101,6 +112,7 @@ def main() -> None:
     print(f"steps={n_states}")
     print(f"messages={n_messages}")
     print(f"write_msgs_per_s={n_messages / min(write_s):.0f}")
+    print(f"write_cdr_msgs_per_s={len(every) / write_cdr_s:.0f}")  # recorder path: CDR in, no serialisation
     print(f"read_msgs_per_s={n_states / min(read_s[1:]):.0f}")
     print(f"read_cold_s={read_s[0]:.3f}")
     print(f"payloads_bulk_msgs_per_s={len(payloads) / bulk_s:.0f}")  # bags/chunks.py
