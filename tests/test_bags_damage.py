@@ -155,9 +155,10 @@ def test_mcap_cut_before_its_first_chunk_is_a_clear_error(tmp_path: Path) -> Non
     cut.write_bytes(b"")
     with pytest.raises(BagError, match="empty"):
         read_demonstrations(cut)
-    cut.write_bytes(b"hello world, not mcap")
-    with pytest.raises(BagError, match="not an MCAP file"):
-        read_demonstrations(cut)
+    for junk in (b"hello world, not mcap", b"\x89MC"):
+        cut.write_bytes(junk)
+        with pytest.raises(BagError, match="not an MCAP file"):
+            read_demonstrations(cut)
 
 
 def test_missing_path(tmp_path: Path) -> None:

@@ -143,10 +143,10 @@ def _stream_read(path: Path) -> McapFile:
                 record = next(records)
             except StopIteration:
                 break
-            except InvalidMagic as error:
-                raise BagError(f"{path} does not start with the MCAP magic bytes: not an MCAP file; pass a "
-                               "rosbag2 directory or a .mcap written by rosbag2/rosbags/this project") from error
             except Exception as error:  # a cut record: EndOfFile, struct, decompressor or mcap errors alike
+                if isinstance(error, InvalidMagic) or size < 8:  # 8: the MCAP magic
+                    raise BagError(f"{path} does not start with the MCAP magic bytes: not an MCAP file; pass a "
+                                   "rosbag2 directory or a .mcap written by rosbag2/rosbags/this project") from error
                 if isinstance(error, EndOfFile) and start == size:
                     damage = "file has no footer (the writer was stopped before closing)"
                 else:
@@ -173,8 +173,6 @@ def _stream_read(path: Path) -> McapFile:
 def _cut_record(handle: Any, start: int, size: int, error: Exception) -> str:
     handle.seek(start)
     head = handle.read(9)
-    if start == 0:
-        return f"not readable as MCAP ({error})"
     if len(head) < 9:
         return f"file ends inside a record header at byte {start}"
     opcode, length = head[0], int.from_bytes(head[1:], "little")
