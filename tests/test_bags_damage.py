@@ -16,8 +16,8 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from feature4irl_ros.bags.errors import BagDamageWarning, BagError
-from feature4irl_ros.bags.mcap_scan import scan_mcap
 from feature4irl_ros.bags.reader import read_demonstrations
+from feature4irl_ros.bags.source import read_mcap
 from feature4irl_ros.bags.writer import BagWriter, EnvStateRecorder
 
 REPO = Path(__file__).resolve().parent.parent
@@ -106,7 +106,7 @@ def test_stopped_recorder_leaves_a_complete_bag(tmp_path: Path, signum: int) -> 
     out, _ = proc.communicate(timeout=20)
     assert "stopped" in out and proc.returncode == 0
     assert (bag / "metadata.yaml").is_file()
-    contents = scan_mcap(bag / "stopped.mcap")
+    contents = read_mcap(bag / "stopped.mcap")
     assert contents.complete and not contents.damage
     with warnings.catch_warnings():
         warnings.simplefilter("error")
@@ -155,9 +155,10 @@ def test_mcap_cut_before_its_first_chunk_is_a_clear_error(tmp_path: Path) -> Non
     cut.write_bytes(b"")
     with pytest.raises(BagError, match="empty"):
         read_demonstrations(cut)
-    cut.write_bytes(b"hello world, not mcap")
-    with pytest.raises(BagError, match="not an MCAP file"):
-        read_demonstrations(cut)
+    for junk in (b"hello world, not mcap", b"\x89MC"):
+        cut.write_bytes(junk)
+        with pytest.raises(BagError, match="not an MCAP file"):
+            read_demonstrations(cut)
 
 
 def test_missing_path(tmp_path: Path) -> None:
@@ -233,3 +234,25 @@ def test_writer_refuses_to_overwrite_and_writes_after_close(tmp_path: Path) -> N
         BagWriter(tmp_path / "bag")
     with BagWriter(tmp_path / "bag2", flush_every_s=0) as other, pytest.raises(BagError, match="add_topic"):
         other.write_cdr("/nope", b"", 0)
+
+
+def test_flush_hands_written_messages_to_the_os_before_close(tmp_path: Path) -> None:
+    """The storage seam: nothing but custom_data is on disk before a flush, every message after it."""
+    writer = BagWriter(tmp_path / "bag", custom_data={"env_id": "Toy-v0"}, flush_every_s=0)
+    rec = EnvStateRecorder(writer, env_id="Toy-v0")
+    for step in range(STEPS + 1):
+        rec.state(step, episode=0, step=step, observation=[0.0, float(step), 0.5], action=[float(step)] if step else [],
+                  reward=1.0 if step else 0.0, truncated=step == STEPS)
+    live = tmp_path / "bag" / "bag.mcap"
+    snapshot = tmp_path / "snapshot.mcap"
+    shutil.copy(live, snapshot)
+    with pytest.raises(BagError, match="no readable message"):
+        read_demonstrations(snapshot)
+    assert read_mcap(snapshot).metadata["feature4irl"]["env_id"] == "Toy-v0"  # custom_data written up front
+    writer.flush()
+    assert writer.flushed_messages == STEPS + 1
+    shutil.copy(live, snapshot)
+    with pytest.warns(BagDamageWarning, match="no footer"):
+        demos = read_demonstrations(snapshot)
+    assert len(demos) == 1 and demos.metadata["custom_data"][0]["env_id"] == "Toy-v0"
+    writer.close()
