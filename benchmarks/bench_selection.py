@@ -25,7 +25,7 @@ from scipy.stats import spearmanr
 
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.ranking import f_statistics
-from feature4irl_ros.core.selection import rank_candidates, select_features
+from feature4irl_ros.core.selection import SelectionConfig, rank_candidates, select_features
 from feature4irl_ros.locate import expert_dir, work_dir
 
 CACHE = work_dir() / ".cache" / "selection"
@@ -74,13 +74,13 @@ def acrobot_random(seed: int) -> Demonstrations:
 
 def exact_labels(demos: Demonstrations, settings: dict[str, Any]) -> np.ndarray:
     """H from the exact KDE (cached on disk)."""
-    digest = hashlib.sha256(demos.all_states().tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
+    digest = hashlib.sha256(demos.states.tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
                             .encode()).hexdigest()[:20]
     path = CACHE / f"exact-{digest}.npy"
     if path.is_file():
         return np.load(path)
     start = time.perf_counter()
-    result = rank_candidates(demos, n_reference=None, max_scored_states=None, **settings)
+    result = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None, **settings))
     emit("exact_kde_s", round(time.perf_counter() - start, 1))
     CACHE.mkdir(parents=True, exist_ok=True)
     np.save(path, result.labels.labels)
@@ -93,7 +93,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        fs = select_features(demos, seed=0)
+        fs = select_features(demos)
         times.append(time.perf_counter() - start)
     emit(f"{tag}_selection_s", round(min(times), 3))
     emit(f"{tag}_selection_median_s", round(float(np.median(times)), 3))
@@ -103,7 +103,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     order = np.argsort(-np.nan_to_num(np.array(fs.candidate_scores), nan=-np.inf), kind="stable")
     emit(f"{tag}_ranking", ",".join(fs.candidate_names[i] for i in order))
     tracemalloc.start()
-    select_features(demos, seed=0)
+    select_features(demos)
     emit(f"{tag}_selection_peak_alloc_mb", round(tracemalloc.get_traced_memory()[1] / 2**20, 1))
     tracemalloc.stop()
     if not exact:
@@ -111,7 +111,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     settings = {"bandwidth": fs.metadata["bandwidth"], "density_space": fs.metadata["density_space"],
                 "aggregate": fs.metadata["aggregate"]}
     truth = exact_labels(demos, settings)
-    approx = rank_candidates(demos, seed=0, **settings)
+    approx = rank_candidates(demos, SelectionConfig(seed=0, **settings))
     truth_scores = f_statistics(approx.trajectory_features, truth).scores
     valid = np.isfinite(truth_scores)
     emit(f"{tag}_rank_corr", round(float(spearmanr(approx.ranking.scores[valid], truth_scores[valid])[0]), 4))
@@ -119,7 +119,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     exact_order = np.argsort(-np.where(valid, truth_scores, -np.inf), kind="stable")
     emit(f"{tag}_exact_ranking", ",".join(fs.candidate_names[i] for i in exact_order))
     for seed in (1, 2):
-        other = rank_candidates(demos, seed=seed, **settings)
+        other = rank_candidates(demos, SelectionConfig(seed=seed, **settings))
         emit(f"{tag}_rank_corr_seed{seed}",
              round(float(spearmanr(other.ranking.scores[valid], truth_scores[valid])[0]), 4))
 

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from feature4irl_ros.core.experts import EVAL_SEED_BASE, ExpertPolicy, evaluate_policy_true_reward
+from feature4irl_ros.core.evaluation import EVAL_SEED_BASE
+from feature4irl_ros.core.experts import ExpertPolicy, evaluate_expert
 from feature4irl_ros.core.tasks import shipped_tasks, task_settings
 from feature4irl_ros.locate import shipped_dir
 
@@ -40,7 +41,7 @@ def main() -> int:
         policy = ExpertPolicy.load(Path(folder / "policy.zip"), algo=stats["algo"],
                                    expected_sha256=stats["sha256"]["policy.zip"])
         start = time.perf_counter()
-        returns = evaluate_policy_true_reward(policy, env_id, n_episodes=episodes)
+        returns = evaluate_expert(policy, env_id, n_episodes=episodes)
         threshold = float(task_settings(env_id)["expert"]["benchmark_min_mean"])
         mean, std = float(np.mean(returns)), float(np.std(returns))
         meets = mean >= threshold

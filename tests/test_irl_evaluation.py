@@ -52,7 +52,7 @@ def test_collect_episodes_runs_each_seed_to_its_end_in_order() -> None:
         assert ep.actions is not None and ep.actions.shape[0] == ep.length - 1
         assert ep.true_return == ep.length - 1  # +1 per CartPole step
     again = collect_episodes(lambda obs: (obs[:, 2] > 0).astype(int), "CartPole-v1", seeds, n_parallel=5)
-    np.testing.assert_array_equal(demos.all_states(), again.all_states())  # batching does not change episodes
+    np.testing.assert_array_equal(demos.states, again.states)  # batching does not change episodes
 
 
 def test_evaluate_policy_uses_true_reward_on_test_seeds() -> None:

@@ -214,7 +214,7 @@ def test_expert_std_scaling_learns_on_scaled_features_and_reports_original_units
     irl = MaxEntIRL("CartPole-v1", fs, demos, seed=7,
                     irl=IrlConfig.from_task("CartPole-v1", epochs=1, feature_scaling="expert_std", **TINY_IRL),
                     learner=LearnerConfig.from_task("CartPole-v1", **TINY_PPO))
-    states = demos.all_states()
+    states = demos.states
     spread = np.asarray(fs(states)).std(axis=0)
     # the loop's features have unit spread over the expert states; the constant stays 1
     np.testing.assert_allclose(np.asarray(irl.features(states))[:, :4].std(axis=0), 1.0)

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+from typing import Any
 
 import numpy as np
 import pytest
 from scipy.stats import spearmanr
-from sklearn.feature_selection import f_regression
 
-from feature4irl_ros.core.bases import PolynomialBasis
+from feature4irl_ros.core.bases import BasisError, PolynomialBasis
 from feature4irl_ros.core.demos import DemonstrationError, Demonstrations
 from feature4irl_ros.core.density import (
     DensityError,
@@ -18,7 +19,8 @@ from feature4irl_ros.core.density import (
     trajectory_labels,
 )
 from feature4irl_ros.core.ranking import RankingError, choose_k, f_statistics
-from feature4irl_ros.core.selection import SelectionError, rank_candidates, select_features
+from feature4irl_ros.core.selection import SelectionConfig, SelectionError, rank_candidates, select_features
+from feature4irl_ros.errors import InputError
 
 PLANTED = {"s0^2", "s1^2"}
 
@@ -94,21 +96,61 @@ def test_proposition_1_counterexample_degree1_matching_alone() -> None:
 # ------------------------------------------------------------------------------------------ ranking
 
 
-def test_f_statistics_match_sklearn_and_recover_planted_columns() -> None:
+def closed_form_f(X: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """F = r^2 / (1 - r^2) (n - 2) with Pearson's r from numpy (independent of the sklearn call)."""
+    r = np.array([np.corrcoef(column, y)[0, 1] for column in X.T])
+    return r**2 / (1 - r**2) * (len(y) - 2)
+
+
+def test_f_statistics_match_the_closed_form_and_recover_planted_columns() -> None:
     rng = np.random.default_rng(3)
-    X = rng.normal(size=(100, 10))
+    X = rng.normal(size=(100, 10)) + 1e4 * np.arange(10)  # large means: centring keeps the digits
     y = 3.0 * X[:, 2] - 2.0 * X[:, 7] + 0.1 * rng.normal(size=100)
     ranking = f_statistics(X, y)
-    np.testing.assert_allclose(ranking.scores, f_regression(X, y)[0], rtol=1e-10)
+    np.testing.assert_allclose(ranking.scores, closed_form_f(X, y), rtol=1e-9)
     assert set(ranking.order[:2]) == {2, 7} and ranking.order[0] == 2
     assert choose_k(ranking, X, y, rule="cv")[0] == 2
     assert choose_k(ranking, X, y, rule="elbow")[0] == 2
 
 
+def test_a_perfect_fit_scores_huge_and_ranks_first() -> None:
+    rng = np.random.default_rng(4)
+    X = rng.normal(size=(30, 3))
+    ranking = f_statistics(X, -2.0 * X[:, 1] + 5.0)
+    assert ranking.scores[1] > 1e12 and ranking.order[0] == 1  # inf, or r^2 one ulp below 1
+    exact = np.column_stack([np.arange(30.0), X[:, 0]])
+    assert np.isposinf(f_statistics(exact, np.arange(30.0)).scores[0])
+
+
+SHIPPED_RANKINGS = {  # ranking by today's code and by the code before f_regression (2026-12-16)
+    "CartPole-v1": "s0*s2,s2^2,s1^2,s1*s3,s0,s3^2,s1,s2*s3,s3,s0*s1,s1*s2,s2,s0^2,s0*s3",
+    "Acrobot-v1": "s5^2,s4^2,s4*s5,s2,s1*s4,s0*s2,s1*s5,s0*s5,s0,s5,s3*s4,s0*s1,s2*s4,s1*s3,s2*s3,s2^2,s3^2,s0^2,"
+                  "s1^2,s1,s3*s5,s4,s3,s1*s2,s0*s4,s2*s5,s0*s3",
+    "Pendulum-v1": "s0,s1^2,s0^2,s2^2,s1*s2,s0*s1,s1,s2,s0*s2",
+}
+SHIPPED_SELECTED = {"CartPole-v1": "s0*s2,s2^2,s1^2,s1*s3", "Acrobot-v1": "s5^2,s4^2,s4*s5",
+                    "Pendulum-v1": "s0,s1^2,s0^2"}
+
+
+@pytest.mark.parametrize("env_id", sorted(SHIPPED_RANKINGS))
+def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.locate import shipped_bag
+
+    demos = read_demonstrations(shipped_bag(env_id))
+    result = rank_candidates(demos)
+    names = result.basis.names()
+    assert ",".join(names[i] for i in result.ranking.order) == SHIPPED_RANKINGS[env_id]
+    valid = list(result.ranking.order)
+    np.testing.assert_allclose(result.ranking.scores[valid],
+                               closed_form_f(result.trajectory_features[:, valid], result.labels.labels), rtol=1e-9)
+    assert ",".join(select_features(demos).names) == SHIPPED_SELECTED[env_id]
+
+
 def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:
     demos = planted_demos()
     with caplog.at_level(logging.INFO, logger="feature4irl_ros.core.ranking"):
-        fs = select_features(demos, include_constant=True, k=2)
+        fs = select_features(demos, SelectionConfig(include_constant=True, k=2))
     assert "excluding 1 from the ranking: zero variance" in caplog.text
     assert np.isnan(fs.candidate_scores[fs.candidate_names.index("1")])
     assert "1" not in fs.names and fs.metadata["excluded"] == {"1": "zero variance across trajectories (F undefined)"}
@@ -119,19 +161,19 @@ def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pyte
 
 
 def test_planted_features_come_out_on_top() -> None:
-    fs = select_features(planted_demos(), k=2)
+    fs = select_features(planted_demos(), SelectionConfig(k=2))
     assert set(fs.names) == PLANTED
     auto = select_features(planted_demos())
     assert set(auto.names) == PLANTED and auto.selection_rule == "elbow", auto.metadata["k_evidence"]
-    cv = select_features(planted_demos(), k_rule="cv")
+    cv = select_features(planted_demos(), SelectionConfig(k_rule="cv"))
     assert set(cv.names[:2]) == PLANTED and cv.selection_rule == "cv"
     assert 2 <= cv.k <= 4, cv.metadata["k_evidence"]  # H also tracks sample noise in s2², s3²
 
 
 def test_variable_lengths_need_per_step_means() -> None:
     demos = planted_demos(n=80, lengths=(20, 400), seed=4)
-    by_mean = rank_candidates(demos, aggregate="mean", n_reference=500)
-    by_sum = rank_candidates(demos, aggregate="sum", n_reference=500)
+    by_mean = rank_candidates(demos, SelectionConfig(aggregate="mean", n_reference=500))
+    by_sum = rank_candidates(demos, SelectionConfig(aggregate="sum", n_reference=500))
     names = by_mean.basis.names()
     assert {names[i] for i in by_mean.ranking.order[:2]} == PLANTED
     # Summed over time both sides scale with T: the ranking follows length, not the planted features.
@@ -142,18 +184,20 @@ def test_variable_lengths_need_per_step_means() -> None:
 
 def test_selection_is_deterministic() -> None:
     demos = planted_demos()
+    kwargs: dict[str, Any]
     for kwargs in ({}, {"basis": "polynomial+rbf+fourier", "normalization": "zscore", "k": 3}):
         # exact_up_to=None: the seeded 500-state reference subset, not the exact KDE
-        first = select_features(demos, seed=5, n_reference=500, exact_up_to=None, **kwargs)
-        second = select_features(demos, seed=5, n_reference=500, exact_up_to=None, **kwargs)
+        first = select_features(demos, SelectionConfig(seed=5, n_reference=500, exact_up_to=None, **kwargs))
+        second = select_features(demos, SelectionConfig(seed=5, n_reference=500, exact_up_to=None, **kwargs))
         assert first.to_json() == second.to_json() and first.id == second.id
-        assert select_features(demos, seed=6, n_reference=500, exact_up_to=None, **kwargs).metadata["seed"] == 6
+        other = select_features(demos, SelectionConfig(seed=6, n_reference=500, exact_up_to=None, **kwargs))
+        assert other.metadata["seed"] == 6
 
 
 def test_selected_feature_set_evaluates_the_ranked_candidates() -> None:
     demos = planted_demos()
-    fs = select_features(demos, k=3, normalization="scale", degree=3)
-    states = demos.all_states()
+    fs = select_features(demos, SelectionConfig(k=3, normalization="scale", degree=3))
+    states = demos.states
     np.testing.assert_array_equal(fs(states), fs.candidates(states)[:, list(fs.selected_indices)])
     assert fs.num_trajectories == len(demos) and fs.selection_rule == "given:3"
     assert len(fs.candidate_names) == 4 + 10 + 20
@@ -161,8 +205,8 @@ def test_selected_feature_set_evaluates_the_ranked_candidates() -> None:
 
 def test_approximate_kde_keeps_the_exact_ranking() -> None:
     demos = planted_demos(n=60, lengths=(80, 120), seed=7)
-    exact = rank_candidates(demos, n_reference=None, max_scored_states=None)
-    approx = rank_candidates(demos, n_reference=1500, max_scored_states=2000, exact_up_to=None)
+    exact = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None))
+    approx = rank_candidates(demos, SelectionConfig(n_reference=1500, max_scored_states=2000, exact_up_to=None))
     assert approx.labels.n_reference == 1500 and approx.labels.scored_rows.shape[0] <= 2000 + len(demos)
     assert spearmanr(approx.labels.labels, exact.labels.labels)[0] >= 0.95
     assert set(approx.ranking.order[:2]) == set(exact.ranking.order[:2])  # s0², s1² are symmetric
@@ -170,12 +214,12 @@ def test_approximate_kde_keeps_the_exact_ranking() -> None:
 
 def test_small_demonstration_sets_use_the_exact_kde_whatever_the_seed() -> None:
     demos = planted_demos(n=30, lengths=(50, 50), seed=3)  # 1,500 states
-    exact = rank_candidates(demos, n_reference=None, max_scored_states=None)
+    exact = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None))
     for seed in (0, 1):
-        small = rank_candidates(demos, n_reference=200, max_scored_states=300, seed=seed)
+        small = rank_candidates(demos, SelectionConfig(n_reference=200, max_scored_states=300, seed=seed))
         assert small.labels.n_reference == demos.total_states
         np.testing.assert_array_equal(small.labels.labels, exact.labels.labels)
-    subset = rank_candidates(demos, n_reference=200, max_scored_states=300, exact_up_to=1000)
+    subset = rank_candidates(demos, SelectionConfig(n_reference=200, max_scored_states=300, exact_up_to=1000))
     assert subset.labels.n_reference == 200  # above the limit the seeded subset is used
 
 
@@ -203,23 +247,37 @@ def test_bandwidth_rules() -> None:
 def test_bad_inputs_give_clear_errors() -> None:
     demos = planted_demos(n=10, lengths=(30, 30))
     with pytest.raises(SelectionError, match="larger than the 14 candidates"):
-        select_features(demos, k=15)
-    with pytest.raises(SelectionError, match="positive integer"):
-        select_features(demos, k=0)
+        select_features(demos, SelectionConfig(k=15))
     with pytest.raises(SelectionError, match="only 14 of 15 candidates vary"):
-        select_features(demos, k=15, include_constant=True)
+        select_features(demos, SelectionConfig(k=15, include_constant=True))
     with pytest.raises(SelectionError, match="at least 3"):
         select_features(Demonstrations(demos.episodes[:2]))
-    with pytest.raises(SelectionError, match="k rule"):
-        select_features(demos, k_rule="magic")
-    with pytest.raises(DensityError, match="aggregate"):
-        select_features(demos, aggregate="median")
-    with pytest.raises(SelectionError, match="density_space"):
-        select_features(demos, density_space="actions")
-    with pytest.raises(ValueError, match="basis spec"):
-        select_features(demos, basis="wavelet")
-    with pytest.raises(DensityError, match="bandwidth"):
-        select_features(demos, bandwidth=-1.0)
+
+
+@pytest.mark.parametrize(("settings", "error", "fragment"), [
+    ({"k": 0}, SelectionError, "k must be a positive integer"),
+    ({"k": True}, SelectionError, "k must be a positive integer"),
+    ({"n_reference": -5}, SelectionError, "n_reference must be a positive integer"),
+    ({"k_rule": "magic"}, SelectionError, "k rule"),
+    ({"aggregate": "median"}, DensityError, "aggregate"),
+    ({"density_space": "actions"}, SelectionError, "density_space"),
+    ({"basis": "wavelet"}, BasisError, "basis spec"),
+    ({"bandwidth": -1.0}, DensityError, "bandwidth"),
+    ({"bandwidth": "wide"}, DensityError, "bandwidth"),
+])
+def test_bad_settings_are_refused_when_the_config_is_built(settings: dict[str, Any], error: type[Exception],
+                                                           fragment: str) -> None:
+    with pytest.raises(error, match=fragment):
+        SelectionConfig(**settings)
+    assert issubclass(error, InputError)
+
+
+def test_config_is_frozen_and_its_defaults_are_the_selection_defaults() -> None:
+    config = SelectionConfig()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        config.k = 3  # type: ignore[misc]
+    demos = planted_demos(n=10, lengths=(30, 30))
+    assert select_features(demos) == select_features(demos, config)
 
 
 def test_nan_states_are_refused_before_selection() -> None:

@@ -23,14 +23,14 @@ def test_cartpole_expert_ranking_matches_the_paper(rollout_seed: int) -> None:
     import torch
 
     from feature4irl_ros.core.experts import ExpertPolicy, rollout_demonstrations
-    from feature4irl_ros.core.selection import select_features
+    from feature4irl_ros.core.selection import SelectionConfig, select_features
 
     torch.set_num_threads(1)
     sha256 = json.loads((SHIPPED_EXPERT / "stats.json").read_text())["sha256"]["policy.zip"]
     expert = ExpertPolicy.load(SHIPPED_EXPERT / "policy.zip", expected_sha256=sha256)
     demos = rollout_demonstrations(expert, "CartPole-v1", n_episodes=200, seed=rollout_seed)
     assert demos.total_states > 90_000  # the expert balances (nearly) every episode to 500 steps
-    fs = select_features(demos, k=4, seed=0)
+    fs = select_features(demos, SelectionConfig(k=4, seed=0))
     assert len(PAPER_SET & set(fs.names)) >= 3, (fs.names, fs.candidate_scores)
     assert fs.normalization.mode == "none" and fs.env_id == "CartPole-v1"
     assert fs.state_names == ("x", "x_dot", "theta", "theta_dot")

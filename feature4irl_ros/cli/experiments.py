@@ -130,7 +130,7 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
         "true_return_mean": evaluation.mean,
         "true_return_std": evaluation.std,
         "test_seeds": list(evaluation.seeds),
-        "wasserstein_2d": wasserstein_2d(demos.all_states(), episodes.all_states(), seed=spec.seed),
+        "wasserstein_2d": wasserstein_2d(demos.states, episodes.states, seed=spec.seed),
         "epoch_returns": [h.eval_return_mean for h in result.history],
         "epoch_wasserstein": [h.wasserstein for h in result.history],
         "env_steps": result.history[-1].env_steps if result.history else 0,

@@ -26,7 +26,7 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     checkpoint = run.load(best_epoch)
     model = ExpertPolicy.load(checkpoint.policy_path).model
     result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
-    distance = wasserstein_2d(demos.all_states(), episodes.all_states())
+    distance = wasserstein_2d(demos.states, episodes.states)
     summary: dict[str, Any] = {
         "features": [{"name": n, "score": s} for n, s in zip(feature_set.names, feature_set.selected_scores,
                                                               strict=True)],

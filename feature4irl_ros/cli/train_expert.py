@@ -18,13 +18,8 @@ from typing import Any
 import numpy as np
 
 from feature4irl_ros import __version__
-from feature4irl_ros.core.experts import (
-    EVAL_SEED_BASE,
-    OBS_STATS_FILE,
-    evaluate_policy_true_reward,
-    sha256_of,
-    train_expert,
-)
+from feature4irl_ros.core.evaluation import EVAL_SEED_BASE
+from feature4irl_ros.core.experts import OBS_STATS_FILE, evaluate_expert, sha256_of, train_expert
 from feature4irl_ros.core.tasks import task_settings
 from feature4irl_ros.locate import expert_dir
 
@@ -38,7 +33,7 @@ def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: in
     train_s = time.perf_counter() - start
     out_dir.mkdir(parents=True, exist_ok=True)
     policy.save(out_dir)
-    returns = evaluate_policy_true_reward(policy, env_id, n_episodes=eval_episodes)
+    returns = evaluate_expert(policy, env_id, n_episodes=eval_episodes)
     files = sorted(p for p in out_dir.iterdir() if p.name in ("policy.zip", OBS_STATS_FILE))
     stats = {
         "env_id": env_id,

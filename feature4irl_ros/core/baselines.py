@@ -9,13 +9,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+import dataclasses
 
 import numpy as np
 
 from feature4irl_ros.core.bases import PolynomialBasis
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.feature_set import FeatureSet
+from feature4irl_ros.core.selection import SelectionConfig, select_features
 from feature4irl_ros.core.tasks import make_env, task_settings
 from feature4irl_ros.errors import InputError
 
@@ -46,15 +47,16 @@ def candidate_names(state_dim: int, *, degree: int = 2, include_constant: bool =
 
 
 def baseline_feature_set(name: str, env_id: str, *, demos: Demonstrations | None = None, seed: int = 0,
-                         proposed: FeatureSet | None = None, degree: int = 2, include_constant: bool = False,
-                         **selection: Any) -> FeatureSet:
+                         proposed: FeatureSet | None = None, selection: SelectionConfig | None = None) -> FeatureSet:
     """The feature set called ``name`` for ``env_id``.
 
-    ``proposed`` (or ``demos`` to run the selection, with ``selection`` keyword arguments) is needed by
-    ``proposed`` and ``random`` (which draws as many features as the proposed set has).
+    ``proposed`` (or ``demos`` to run the selection with ``selection``, its seed replaced by ``seed``) is
+    needed by ``proposed`` and ``random`` (which draws as many features as the proposed set has).
+    ``all`` and ``random`` draw from the polynomial candidates of ``selection``'s degree.
     """
     if name not in BASELINES:
         raise BaselineError(f"unknown baseline '{name}': choose one of {', '.join(BASELINES)}")
+    config = dataclasses.replace(selection or SelectionConfig(), seed=seed)
     settings = task_settings(env_id)
     d = _state_dim(env_id, demos)
     state_names = tuple(settings.get("state_names") or ())
@@ -67,18 +69,15 @@ def baseline_feature_set(name: str, env_id: str, *, demos: Demonstrations | None
         return FeatureSet.from_names(names, state_dim=d, env_id=env_id, state_names=state_names)
     if name == "linear":
         return FeatureSet.from_names([f"s{i}" for i in range(d)], state_dim=d, env_id=env_id, state_names=state_names)
+    pool = candidate_names(d, degree=config.degree, include_constant=config.include_constant)
     if name == "all":
-        return FeatureSet.from_names(candidate_names(d, degree=degree, include_constant=include_constant),
-                                     state_dim=d, env_id=env_id, state_names=state_names)
+        return FeatureSet.from_names(pool, state_dim=d, env_id=env_id, state_names=state_names)
     if proposed is None:
         if demos is None:
             raise BaselineError(f"baseline '{name}' needs the proposed feature set or demonstrations to select it")
-        from feature4irl_ros.core.selection import select_features
-
-        proposed = select_features(demos, degree=degree, include_constant=include_constant, seed=seed, **selection)
+        proposed = select_features(demos, config)
     if name == "proposed":
         return proposed
-    pool = candidate_names(d, degree=degree, include_constant=include_constant)
     rng = np.random.default_rng(seed)
     picked = rng.choice(len(pool), size=min(len(proposed.names), len(pool)), replace=False)
     return FeatureSet.from_names([pool[i] for i in picked], state_dim=d, env_id=env_id, state_names=state_names)

@@ -525,6 +525,15 @@ def polynomial_parts(basis: Basis) -> tuple[int, bool]:
 BASIS_KINDS = ("polynomial", "rbf", "fourier")
 
 
+def basis_parts(spec: str) -> list[str]:
+    """The basis kinds of a "+"-joined spec such as ``polynomial+rbf``; BasisError unless distinct and known."""
+    kinds = [part.strip() for part in spec.split("+")]
+    unknown = [k for k in kinds if k not in BASIS_KINDS]
+    if unknown or len(set(kinds)) != len(kinds):
+        raise BasisError(f"basis spec '{spec}': use distinct parts among {', '.join(BASIS_KINDS)} joined by '+'")
+    return kinds
+
+
 def build_basis(
     spec: str,
     z: FloatArray,
@@ -542,13 +551,9 @@ def build_basis(
     ``z``: ``(N, d)`` normalised demonstration states (RBF centres are drawn from them). Each part gets
     its own seed derived from ``seed`` so adding a part does not change the others.
     """
-    kinds = [part.strip() for part in spec.split("+")]
-    unknown = [k for k in kinds if k not in BASIS_KINDS]
-    if unknown or len(set(kinds)) != len(kinds):
-        raise BasisError(f"basis spec '{spec}': use distinct parts among {', '.join(BASIS_KINDS)} joined by '+'")
     d = z.shape[1]
     parts: list[Basis] = []
-    for kind in kinds:
+    for kind in basis_parts(spec):
         if kind == "polynomial":
             parts.append(PolynomialBasis.full(d, degree, include_constant))
         elif kind == "rbf":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -32,6 +33,26 @@ def _frozen_float_array(values: ArrayLike, *, name: str, ndim: int) -> FloatArra
     return array
 
 
+def _checked_actions_rewards(n_states: int, actions: ArrayLike | None,
+                             rewards: ArrayLike | None) -> tuple[FloatArray | None, FloatArray | None]:
+    """Frozen ``(T or T-1, m)`` actions and one reward per action, checked against ``n_states`` states."""
+    if actions is not None:
+        actions = np.asarray(actions, dtype=np.float64)
+        actions = _frozen_float_array(actions[:, None] if actions.ndim == 1 else actions, name="actions", ndim=2)
+        if actions.shape[0] not in (n_states, n_states - 1):
+            raise DemonstrationError(
+                f"actions have {actions.shape[0]} rows for {n_states} states: "
+                "expected one action per state, or one fewer (final state without action)"
+            )
+    if rewards is not None:
+        rewards = _frozen_float_array(rewards, name="rewards", ndim=1)
+        if actions is not None and rewards.shape[0] != actions.shape[0]:
+            raise DemonstrationError(
+                f"rewards have {rewards.shape[0]} entries for {actions.shape[0]} actions: one reward per action"
+            )
+    return actions, rewards
+
+
 @dataclass(frozen=True)
 class Episode:
     """One trajectory.
@@ -56,27 +77,10 @@ class Episode:
             raise DemonstrationError("an episode has no states: remove empty episodes")
         if states.shape[1] == 0:
             raise DemonstrationError("states have zero width: the state vector must have d >= 1 entries")
-        object.__setattr__(self, "states", states)
-        if self.actions is not None:
-            actions = np.asarray(self.actions, dtype=np.float64)
-            if actions.ndim == 1:
-                actions = actions[:, None]
-            actions = _frozen_float_array(actions, name="actions", ndim=2)
-            if actions.shape[0] not in (states.shape[0], states.shape[0] - 1):
-                raise DemonstrationError(
-                    f"actions have {actions.shape[0]} rows for {states.shape[0]} states: "
-                    "expected one action per state, or one fewer (final state without action)"
-                )
-            object.__setattr__(self, "actions", actions)
-        if self.rewards is not None:
-            rewards = _frozen_float_array(self.rewards, name="rewards", ndim=1)
-            expected = self.actions.shape[0] if self.actions is not None else None
-            if expected is not None and rewards.shape[0] != expected:
-                raise DemonstrationError(
-                    f"rewards have {rewards.shape[0]} entries for {expected} actions: one reward per action"
-                )
-            object.__setattr__(self, "rewards", rewards)
-        object.__setattr__(self, "metadata", dict(self.metadata))
+        actions, rewards = _checked_actions_rewards(states.shape[0], self.actions, self.rewards)
+        for name, value in (("states", states), ("actions", actions), ("rewards", rewards),
+                            ("metadata", dict(self.metadata))):
+            object.__setattr__(self, name, value)
 
     @classmethod
     def from_checked(cls, states: FloatArray, actions: FloatArray | None, rewards: FloatArray | None, *,
@@ -107,17 +111,38 @@ class Episode:
         return float(np.sum(self.rewards)) if self.rewards is not None else float("nan")
 
 
+def _shared_column(episodes: tuple[Episode, ...]) -> FloatArray | None:
+    """The frozen ``(N, d)`` array whose consecutive row blocks the episodes' states are, if there is one."""
+    first = episodes[0].states
+    owner = first if first.base is None else first.base
+    if not (isinstance(owner, np.ndarray) and owner.ndim == 2 and owner.dtype == np.float64
+            and owner.flags.c_contiguous and not owner.flags.writeable):
+        return None
+    start = address = owner.__array_interface__["data"][0]
+    for episode in episodes:
+        states = episode.states
+        if (states.base is not owner and states is not owner) or states.shape[1] != owner.shape[1] \
+                or states.strides != owner.strides or states.__array_interface__["data"][0] != address:
+            return None
+        address += states.nbytes
+    return owner if address == start + owner.nbytes else None
+
+
 @dataclass(frozen=True)
 class Demonstrations:
-    """An immutable, non-empty set of episodes with one state size ``d``.
+    """An immutable, non-empty set of episodes with one state size ``d``, stored column-wise.
 
-    ``state_names`` defaults to ``s0..s(d-1)``; ``env_id`` may be empty for data from a robot bag.
+    ``states`` ``(N, d)`` holds every state once, episode after episode (read-only); episode ``i`` is rows
+    ``offsets[i]:offsets[i + 1]`` and ``episodes[i].states`` is a view of them. ``state_names`` defaults
+    to ``s0..s(d-1)``; ``env_id`` may be empty for data from a robot bag.
     """
 
     episodes: tuple[Episode, ...]
     state_names: tuple[str, ...] = ()
     env_id: str = ""
     metadata: Mapping[str, Any] = field(default_factory=dict)
+    states: FloatArray = field(init=False, repr=False, compare=False)
+    offsets: NDArray[np.int64] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         episodes = tuple(self.episodes)
@@ -132,12 +157,67 @@ class Demonstrations:
                 f"episodes have mixed state sizes {dims}: all states must have the same length "
                 "(pick one state topic/layout per demonstration set)"
             )
-        object.__setattr__(self, "episodes", episodes)
         names = tuple(self.state_names) or tuple(f"s{i}" for i in range(dims[0]))
         if len(names) != dims[0]:
             raise DemonstrationError(f"{len(names)} state names for states of size {dims[0]}")
-        object.__setattr__(self, "state_names", names)
-        object.__setattr__(self, "metadata", dict(self.metadata))
+        offsets = np.zeros(len(episodes) + 1, dtype=np.int64)
+        offsets[1:] = np.cumsum([episode.length for episode in episodes])
+        offsets.setflags(write=False)
+        column = _shared_column(episodes)
+        if column is None:
+            column = np.concatenate([episode.states for episode in episodes], axis=0)
+            column.setflags(write=False)
+            views = []
+            for episode, a, b in zip(episodes, offsets[:-1].tolist(), offsets[1:].tolist(), strict=True):
+                view = copy.copy(episode)
+                object.__setattr__(view, "states", column[a:b])
+                views.append(view)
+            episodes = tuple(views)
+        for name, value in (("episodes", episodes), ("state_names", names), ("metadata", dict(self.metadata)),
+                            ("states", column), ("offsets", offsets)):
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def from_columns(
+        cls,
+        states: ArrayLike,
+        offsets: ArrayLike,
+        *,
+        actions: Sequence[ArrayLike | None] | None = None,
+        rewards: Sequence[ArrayLike | None] | None = None,
+        terminated: Sequence[bool] | None = None,
+        truncated: Sequence[bool] | None = None,
+        episode_metadata: Sequence[Mapping[str, Any]] | None = None,
+        state_names: Sequence[str] = (),
+        env_id: str = "",
+        metadata: Mapping[str, Any] | None = None,
+    ) -> Demonstrations:
+        """Build from all states ``(N, d)`` and episode offsets ``(n + 1,)`` (``0 = o_0 < ... < o_n = N``).
+
+        The states are checked and copied once; the per-episode sequences (length n) are optional.
+        """
+        column = _frozen_float_array(states, name="states", ndim=2)
+        bounds = np.asarray(offsets, dtype=np.int64)
+        if bounds.ndim != 1 or len(bounds) < 2 or bounds[0] != 0 or bounds[-1] != len(column) \
+                or np.any(np.diff(bounds) < 1):
+            raise DemonstrationError(f"offsets must rise strictly from 0 to the {len(column)} states "
+                                     f"(one more entry than episodes; no empty episode), got {bounds.tolist()}")
+        if column.shape[1] == 0:
+            raise DemonstrationError("states have zero width: the state vector must have d >= 1 entries")
+        n = len(bounds) - 1
+        for name, values in (("actions", actions), ("rewards", rewards), ("terminated", terminated),
+                             ("truncated", truncated), ("episode_metadata", episode_metadata)):
+            if values is not None and len(values) != n:
+                raise DemonstrationError(f"{len(values)} {name} entries for {n} episodes: give one per episode")
+        episodes = []
+        for i, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)):
+            acts, rews = _checked_actions_rewards(b - a, None if actions is None else actions[i],
+                                                  None if rewards is None else rewards[i])
+            episodes.append(Episode.from_checked(
+                column[a:b], acts, rews, terminated=bool(terminated[i]) if terminated is not None else False,
+                truncated=bool(truncated[i]) if truncated is not None else False,
+                metadata=episode_metadata[i] if episode_metadata is not None else {}))
+        return cls(tuple(episodes), tuple(state_names), env_id, metadata or {})
 
     @classmethod
     def from_arrays(
@@ -169,24 +249,28 @@ class Demonstrations:
 
     @property
     def state_dim(self) -> int:
-        return self.episodes[0].state_dim
+        return int(self.states.shape[1])
 
     @property
     def lengths(self) -> NDArray[np.int64]:
         """``(n_episodes,)`` number of states per episode."""
-        return np.array([episode.length for episode in self.episodes], dtype=np.int64)
+        return np.diff(self.offsets)
 
     @property
     def total_states(self) -> int:
-        return int(self.lengths.sum())
+        return int(self.states.shape[0])
 
     def all_states(self) -> FloatArray:
-        """``(sum T_i, d)`` all states stacked in episode order."""
-        return np.concatenate([episode.states for episode in self.episodes], axis=0)
+        """The :attr:`states` column (no copy); kept for callers not yet moved to the attribute."""
+        return self.states
 
     def episode_index(self) -> NDArray[np.int64]:
-        """``(sum T_i,)`` episode number of every row of :meth:`all_states`."""
+        """``(N,)`` episode number of every row of :attr:`states`."""
         return np.repeat(np.arange(len(self.episodes)), self.lengths)
+
+    def step_index(self) -> NDArray[np.int64]:
+        """``(N,)`` time step t of every row of :attr:`states` within its episode."""
+        return np.arange(self.total_states) - np.repeat(self.offsets[:-1], self.lengths)
 
     def true_returns(self) -> FloatArray:
         """``(n_episodes,)`` true returns (NaN where rewards are unknown)."""

@@ -149,10 +149,15 @@ def scored_positions(lengths: NDArray[np.int64], max_scored: int | None) -> NDAr
     return np.concatenate(rows)
 
 
-def aggregate_per_trajectory(values: FloatArray, lengths: NDArray[np.int64], how: str) -> FloatArray:
-    """Per-state ``(sum T_i, ...)`` values -> ``(n_traj, ...)`` per-trajectory sums or per-step means."""
+def check_aggregate(how: str) -> None:
+    """DensityError unless ``how`` is "mean" or "sum"."""
     if how not in AGGREGATES:
         raise DensityError(f"aggregate '{how}' unknown: use 'mean' (length-independent) or 'sum' (the paper)")
+
+
+def aggregate_per_trajectory(values: FloatArray, lengths: NDArray[np.int64], how: str) -> FloatArray:
+    """Per-state ``(sum T_i, ...)`` values -> ``(n_traj, ...)`` per-trajectory sums or per-step means."""
+    check_aggregate(how)
     starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
     sums = np.add.reduceat(values, starts, axis=0)
     if how == "sum":
@@ -190,20 +195,19 @@ def trajectory_labels(
     ``n_reference``/``max_scored_states``: the approximation budget (None = exact, all states).
     With ``aggregate="sum"`` the label is ``T_i`` times the mean over the scored states.
     """
-    raw = demos.all_states() if points is None else np.asarray(points, dtype=np.float64)
+    raw = demos.states if points is None else np.asarray(points, dtype=np.float64)
     if raw.ndim != 2 or raw.shape[0] != demos.total_states:
         raise DensityError(f"points have shape {raw.shape} for {demos.total_states} demonstration states")
     if not np.all(np.isfinite(raw)):
         raise DensityError("density points contain NaN or inf: repair the demonstrations or candidate features")
-    if aggregate not in AGGREGATES:
-        raise DensityError(f"aggregate '{aggregate}' unknown: use 'mean' (length-independent) or 'sum' (the paper)")
+    check_aggregate(aggregate)
     z, _, _ = standardize(raw)
     h = resolve_bandwidth(bandwidth, z.shape[0], z.shape[1])
     lengths = demos.lengths
     rows = scored_positions(lengths, max_scored_states)
     kde = GaussianKDE.fit(z, h, n_reference=n_reference, seed=seed, avoid_rows=rows)
     log_p = kde.log_density(z[rows])
-    episode = np.repeat(np.arange(len(lengths)), lengths)[rows]
+    episode = demos.episode_index()[rows]
     counts = np.bincount(episode, minlength=len(lengths)).astype(np.float64)
     means = np.bincount(episode, weights=log_p, minlength=len(lengths)) / counts
     labels = means if aggregate == "mean" else means * lengths

@@ -64,56 +64,65 @@ def model_policy(model: object, *, deterministic: bool) -> Policy:
     return act
 
 
-def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8) -> Demonstrations:
-    """One full episode per reset seed, ``n_parallel`` envs stepped as a batch (one policy call per step).
+def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8,
+                     torch_seed: int | None = None) -> Demonstrations:
+    """The one rollout loop: a full episode per reset seed, in the order of ``seeds``.
 
-    Every episode runs to its end, so short episodes are not over-represented. Episodes hold all states
-    including the final one, the actions and the true rewards.
+    ``n_parallel`` envs are stepped as a batch (one ``(n, d)`` policy call per step); each slot starts
+    the next seed as soon as its episode ends, so short episodes are not over-represented. A
+    deterministic policy gives the same episodes for any ``n_parallel``. ``torch_seed``: seed torch's
+    generator for stochastic SB3 actions inside a forked generator (the caller's is left as it was);
+    None uses the caller's generator. Episodes hold every state including the final one, one
+    action/reward per step and ``metadata`` ``{"episode": i, "reset_seed": seeds[i]}``, the layout
+    the bag reader produces from a recording.
     """
+    import torch
+
     if len(seeds) == 0:
         raise ValueError("no seeds given: pass one reset seed per episode to collect")
-    n_slots = max(1, min(int(n_parallel), len(seeds)))
-    envs = [make_env(env_id) for _ in range(n_slots)]
-    queue = list(seeds)[::-1]
+    seeds = [int(seed) for seed in seeds]
+    envs = [make_env(env_id) for _ in range(max(1, min(int(n_parallel), len(seeds))))]
     finished: dict[int, Episode] = {}
-    order = {seed: i for i, seed in enumerate(seeds)}
-    slots: list[dict | None] = [None] * n_slots
-    try:
-        def start(slot: int) -> None:
-            seed = queue.pop()
-            obs, _ = envs[slot].reset(seed=int(seed))
-            slots[slot] = {"seed": seed, "states": [np.asarray(obs, dtype=np.float64)], "actions": [], "rewards": []}
+    # slot -> (episode index, states, actions, rewards)
+    running: dict[int, tuple[int, list[FloatArray], list[FloatArray], list[float]]] = {}
+    next_episode = 0
 
-        for slot in range(n_slots):
-            start(slot)
-        while any(s is not None for s in slots):
-            active = [i for i, s in enumerate(slots) if s is not None]
-            obs = np.stack([slots[i]["states"][-1] for i in active])  # type: ignore[index]
-            actions = policy(obs)
-            for row, slot in enumerate(active):
-                record = slots[slot]
-                assert record is not None
-                action = actions[row]
-                next_obs, reward, terminated, truncated, _ = envs[slot].step(action)
-                record["actions"].append(np.atleast_1d(np.asarray(action, dtype=np.float64)))
-                record["rewards"].append(float(reward))
-                record["states"].append(np.asarray(next_obs, dtype=np.float64))
-                if terminated or truncated:
-                    finished[order[record["seed"]]] = Episode(
-                        states=np.array(record["states"]), actions=np.array(record["actions"]),
-                        rewards=np.array(record["rewards"]), terminated=bool(terminated), truncated=bool(truncated),
-                        metadata={"reset_seed": int(record["seed"])})
-                    slots[slot] = None
-                    if queue:
-                        start(slot)
-    finally:
-        for env in envs:
-            env.close()
-    names = tuple(task_settings(env_id).get("state_names") or ())
+    def start(slot: int) -> None:
+        nonlocal next_episode
+        obs, _ = envs[slot].reset(seed=seeds[next_episode])
+        envs[slot].action_space.seed(seeds[next_episode])
+        running[slot] = (next_episode, [np.asarray(obs, dtype=np.float64)], [], [])
+        next_episode += 1
+
+    with torch.random.fork_rng(enabled=torch_seed is not None):
+        if torch_seed is not None:
+            torch.manual_seed(torch_seed)
+        try:
+            for slot in range(len(envs)):
+                start(slot)
+            while running:
+                slots = sorted(running)
+                actions = policy(np.stack([running[slot][1][-1] for slot in slots]))
+                for slot, action in zip(slots, actions, strict=True):
+                    index, states, acts, rewards = running[slot]
+                    obs, reward, terminated, truncated, _ = envs[slot].step(action)
+                    acts.append(np.atleast_1d(np.asarray(action, dtype=np.float64)))
+                    rewards.append(float(reward))
+                    states.append(np.asarray(obs, dtype=np.float64))
+                    if terminated or truncated:
+                        finished[index] = Episode(states=np.array(states), actions=np.array(acts),
+                                                  rewards=np.array(rewards), terminated=bool(terminated),
+                                                  truncated=bool(truncated),
+                                                  metadata={"episode": index, "reset_seed": seeds[index]})
+                        del running[slot]
+                        if next_episode < len(seeds):
+                            start(slot)
+        finally:
+            for env in envs:
+                env.close()
     episodes = tuple(finished[i] for i in range(len(seeds)))
-    if len(names) != episodes[0].state_dim:
-        names = ()
-    return Demonstrations(episodes, names, env_id)
+    names = tuple(task_settings(env_id).get("state_names") or ())
+    return Demonstrations(episodes, names if len(names) == episodes[0].state_dim else (), env_id)
 
 
 def feature_expectations(features: FeatureFunction, demos: Demonstrations, *,
@@ -122,10 +131,9 @@ def feature_expectations(features: FeatureFunction, demos: Demonstrations, *,
     if int(features.state_dim) != demos.state_dim:
         raise ValueError(f"feature set {features.id[:12]} expects states of size {features.state_dim}, "
                          f"the trajectories have {demos.state_dim}: use features selected for this task")
-    phi = np.asarray(features(demos.all_states()), dtype=np.float64)
+    phi = np.asarray(features(demos.states), dtype=np.float64)
     if gamma is not None:
-        steps = np.concatenate([np.arange(length) for length in demos.lengths])
-        phi = phi * (float(gamma) ** steps)[:, None]
+        phi = phi * (float(gamma) ** demos.step_index())[:, None]
     sums = np.zeros((len(demos), phi.shape[1]))
     np.add.at(sums, demos.episode_index(), phi)
     return sums.mean(axis=0)
@@ -149,7 +157,8 @@ class EvalResult:
 
 def evaluate_policy(policy: Policy, env_id: str, *, n_episodes: int = N_TEST_EPISODES,
                     n_parallel: int = 10) -> tuple[EvalResult, Demonstrations]:
-    """Run ``policy`` with the TRUE env reward on the held-out test seeds; returns and the episodes."""
+    """The one evaluator: ``policy`` with the TRUE env reward on the held-out test seeds
+    (:func:`eval_seeds`); returns and the episodes."""
     seeds = eval_seeds(n_episodes)
     episodes = collect_episodes(policy, env_id, seeds, n_parallel=n_parallel)
     return EvalResult(episodes.true_returns(), tuple(seeds)), episodes

@@ -14,8 +14,8 @@ import json
 import re
 import time
 import zipfile
-from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -27,12 +27,11 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
-from feature4irl_ros.core.demos import Demonstrations, Episode
-from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.core.evaluation import Policy, collect_episodes, evaluate_policy
+from feature4irl_ros.core.tasks import task_settings
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
-# Seeds of held-out evaluation episodes start here; training and demonstration seeds stay below it.
-EVAL_SEED_BASE = 1_000_000
 # Saved-model attributes that depend on the wall clock (start time, Monitor episode times): left out so
 # that the same seed gives the same policy.zip bytes.
 NONDETERMINISTIC_SAVE_PARAMS = ("start_time", "ep_info_buffer", "ep_success_buffer")
@@ -249,75 +248,22 @@ def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = No
     return ExpertPolicy(model, obs_rms, clip)
 
 
-def evaluate_policy_true_reward(policy: ExpertPolicy, env_id: str, *, n_episodes: int = 100,
-                                seed_base: int = EVAL_SEED_BASE, deterministic: bool = True) -> NDArray[np.float64]:
-    """``(n_episodes,)`` true returns on held-out reset seeds ``seed_base + i``."""
-    demos = rollout_demonstrations(policy, env_id, n_episodes=n_episodes, seed=seed_base, deterministic=deterministic)
-    return demos.true_returns()
-
-
-def rollout_demonstrations(policy: ExpertPolicy | Callable[[NDArray[np.float64]], NDArray[Any]], env_id: str, *,
-                           n_episodes: int, seed: int, deterministic: bool = False,
-                           batch: int = 16) -> Demonstrations:
-    """Runs ``n_episodes`` episodes with reset seeds ``seed, seed+1, ...`` in-process.
-
-    Up to ``batch`` episodes run side by side so the policy sees one ``(batch, d)`` call per step; the
-    result does not depend on ``batch`` for a deterministic policy. Stochastic actions come from
-    torch's generator seeded with ``seed``. Each Episode holds every observation including the final
-    one, and one action/reward per step, the layout the bag reader produces from a recording.
-    """
-    import torch
-
+def rollout_demonstrations(policy: ExpertPolicy | Policy, env_id: str, *, n_episodes: int, seed: int,
+                           deterministic: bool = False, batch: int = 16) -> Demonstrations:
+    """Demonstrations by the recording convention: reset seeds ``seed, seed+1, ...`` (as the simulator node
+    uses them), ``batch`` episodes side by side, stochastic actions from torch's generator seeded with
+    ``seed``; :func:`~feature4irl_ros.core.evaluation.collect_episodes` runs them."""
     if n_episodes < 1:
         raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
-    names = tuple(task_settings(env_id).get("state_names") or ())
-    envs = [make_env(env_id) for _ in range(min(batch, n_episodes))]
-    finished: dict[int, Episode] = {}
-    # slot -> (episode index, states, actions, rewards)
-    running: dict[int, tuple[int, list[NDArray[np.float64]], list[NDArray[np.float64]], list[float]]] = {}
-    next_episode = 0
+    act = partial(policy.act, deterministic=deterministic) if isinstance(policy, ExpertPolicy) else policy
+    return collect_episodes(act, env_id, range(seed, seed + n_episodes), n_parallel=batch, torch_seed=seed)
 
-    def start(slot: int) -> None:
-        nonlocal next_episode
-        obs, _ = envs[slot].reset(seed=seed + next_episode)
-        envs[slot].action_space.seed(seed + next_episode)
-        running[slot] = (next_episode, [np.asarray(obs, dtype=np.float64)], [], [])
-        next_episode += 1
 
-    # fork_rng: seeding for this rollout must not disturb the caller's torch generator.
-    with torch.random.fork_rng():
-        torch.manual_seed(seed)
-        try:
-            for slot in range(len(envs)):
-                start(slot)
-            while running:
-                slots = sorted(running)
-                obs_batch = np.stack([running[slot][1][-1] for slot in slots])
-                if isinstance(policy, ExpertPolicy):
-                    actions = policy.act(obs_batch, deterministic=deterministic)
-                else:
-                    actions = np.asarray(policy(obs_batch))
-                for slot, action in zip(slots, actions, strict=True):
-                    index, states, acts, rewards = running[slot]
-                    obs, reward, terminated, truncated, _ = envs[slot].step(action)
-                    acts.append(np.atleast_1d(np.asarray(action, dtype=np.float64)))
-                    rewards.append(float(reward))
-                    states.append(np.asarray(obs, dtype=np.float64))
-                    if terminated or truncated:
-                        finished[index] = Episode(states=np.array(states), actions=np.array(acts),
-                                                  rewards=np.array(rewards), terminated=bool(terminated),
-                                                  truncated=bool(truncated),
-                                                  metadata={"episode": index, "reset_seed": seed + index})
-                        del running[slot]
-                        if next_episode < n_episodes:
-                            start(slot)
-        finally:
-            for env in envs:
-                env.close()
-    episodes = tuple(finished[i] for i in range(n_episodes))
-    if len(names) != episodes[0].state_dim:
-        names = ()
-    return Demonstrations(episodes, names, env_id)
+def evaluate_expert(policy: ExpertPolicy, env_id: str, *, n_episodes: int = 100) -> NDArray[np.float64]:
+    """``(n_episodes,)`` true returns of the deterministic expert on the held-out test seeds."""
+    result, _ = evaluate_policy(partial(policy.act, deterministic=True), env_id, n_episodes=n_episodes,
+                                n_parallel=16)
+    return result.returns
 
 
 def expert_cache_dir() -> Path:
@@ -338,7 +284,7 @@ def cached_expert(env_id: str, *, seed: int = 0, cache_dir: Path | None = None, 
     train_s = time.perf_counter() - start
     tmp = directory.with_name(directory.name + ".tmp")
     policy.save(tmp)
-    returns = evaluate_policy_true_reward(policy, env_id, n_episodes=20)
+    returns = evaluate_expert(policy, env_id, n_episodes=20)
     (tmp / "stats.json").write_text(json.dumps({"env_id": env_id, "seed": seed, "train_s": train_s,
                                                 "eval_episodes": 20, "mean": float(returns.mean()),
                                                 "std": float(returns.std())}, indent=2))

@@ -251,7 +251,7 @@ class MaxEntIRL:
         check_disjoint_from_eval(demos)
         base = features
         if self.irl.feature_scaling == "expert_std":
-            base = ScaledFeatures(features, expert_feature_scale(features, demos.all_states()))
+            base = ScaledFeatures(features, expert_feature_scale(features, demos.states))
         self.features: FeatureFunction = with_constant(base) if self.irl.add_constant else base
         # θ_internal / unit_scale = θ in the given features' units (the constant keeps scale 1)
         scale = base.scale if isinstance(base, ScaledFeatures) else np.ones(len(tuple(base.names)))
@@ -294,7 +294,7 @@ class MaxEntIRL:
         cfg, lcfg = self.irl, self.learner
         mu_e = feature_expectations(self.features, self.demos, gamma=cfg.feature_gamma)
         _check_finite("expert feature expectation", mu_e, 0, None)
-        expert_states = self.demos.all_states()
+        expert_states = self.demos.states
         theta = self.initial_theta()
         history: list[EpochStats] = []
         venv = make_reward_venv(self.env_id, self.features, theta, n_envs=lcfg.n_envs,
@@ -367,7 +367,7 @@ class MaxEntIRL:
                 result, _ = evaluate_policy(model_policy(model, deterministic=True), self.env_id,
                                             n_episodes=cfg.eval_episodes)
                 eval_mean, eval_std = result.mean, result.std
-            distance = wasserstein_2d(expert_states, rollouts.all_states(), max_points=cfg.wasserstein_points,
+            distance = wasserstein_2d(expert_states, rollouts.states, max_points=cfg.wasserstein_points,
                                       seed=train_seeds(self.seed, _ROLLOUT, epoch, 0)[0])
             returns = rollouts.true_returns()
             stats = EpochStats(

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
+from sklearn.feature_selection import f_regression
 
 from feature4irl_ros.errors import InputError
 
@@ -30,11 +31,12 @@ class Ranking:
 
 
 def f_statistics(features: FloatArray, labels: FloatArray, names: tuple[str, ...] | None = None) -> Ranking:
-    """Univariate regression F-test of every column of ``features`` ``(n, c)`` against ``labels`` ``(n,)``.
+    """Univariate regression F-test (``sklearn.feature_selection.f_regression``) of every column of
+    ``features`` ``(n, c)`` against ``labels`` ``(n,)``: ``F = r^2 / (1 - r^2) * (n - 2)``.
 
-    Same statistic as ``sklearn.feature_selection.f_regression``: ``F = r^2 / (1 - r^2) * (n - 2)``. Columns
-    with zero variance have no F; they are excluded with a logged reason (NaN score), never ranked.
-    A perfect correlation gives ``inf``. Ties keep the candidate order, so the ranking is deterministic.
+    Columns with zero variance have no F; they are excluded with a logged reason (NaN score), never ranked.
+    A perfect correlation gives ``inf`` (or a huge F where r^2 rounds just below 1). Ties keep the
+    candidate order, so the ranking is deterministic.
     """
     X = np.asarray(features, dtype=np.float64)
     y = np.asarray(labels, dtype=np.float64)
@@ -47,28 +49,25 @@ def f_statistics(features: FloatArray, labels: FloatArray, names: tuple[str, ...
         )
     if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
         raise RankingError("trajectory features or labels contain NaN/inf: check the demonstrations")
-    yc = y - y.mean()
-    if not np.any(yc) or np.sqrt(np.mean(yc**2)) <= 1e-12 * max(1.0, float(np.abs(y).max())):
+    if np.std(y) <= 1e-12 * max(1.0, float(np.abs(y).max())):
         raise RankingError(
             "all trajectories have the same density label H, so no feature can explain it: use more varied "
             "demonstrations or a smaller KDE bandwidth"
         )
-    Xc = X - X.mean(axis=0)
-    std = np.sqrt(np.mean(Xc**2, axis=0))
-    scale = np.maximum(1.0, np.abs(X).max(axis=0))
-    constant = std <= 1e-12 * scale
+    constant = np.std(X, axis=0) <= 1e-12 * np.maximum(1.0, np.abs(X).max(axis=0))
     scores = np.full(c, np.nan)
     excluded: dict[int, str] = {}
     for j in np.flatnonzero(constant).tolist():
-        label = names[j] if names else f"candidate {j}"
         excluded[j] = "zero variance across trajectories (F undefined)"
-        LOG.info("excluding %s from the ranking: %s", label, excluded[j])
+        LOG.info("excluding %s from the ranking: %s", names[j] if names else f"candidate {j}", excluded[j])
     keep = ~constant
     if np.any(keep):
-        r = (Xc[:, keep].T @ yc) / (np.sqrt(np.sum(Xc[:, keep] ** 2, axis=0)) * np.sqrt(np.sum(yc**2)))
-        r2 = np.clip(r**2, 0.0, 1.0)
-        with np.errstate(divide="ignore"):
-            scores[keep] = np.where(r2 < 1.0, r2 / (1.0 - r2) * (n - 2), np.inf)
+        # Centred here: f_regression takes column norms from raw moments (sum x^2 - n mean^2), which
+        # loses digits when a feature's mean is large against its spread (2e-12 relative on CartPole).
+        Xc = X[:, keep] - X[:, keep].mean(axis=0)
+        f_values, _ = f_regression(Xc, y - y.mean(), force_finite=False)
+        # r^2 rounded above 1 (a perfect fit) gives a negative F: it is inf.
+        scores[keep] = np.where(f_values < 0.0, np.inf, f_values)
     valid = np.flatnonzero(keep)
     # Stable sort on -score: equal scores keep candidate order.
     order = tuple(int(i) for i in valid[np.argsort(-scores[valid], kind="stable")])
@@ -156,9 +155,8 @@ def _kneedle(ranking: Ranking, limit: int) -> tuple[int, dict[str, object]]:
 
 
 def check_k(k: int, ranking: Ranking, n_candidates: int) -> int:
-    """A given k, validated against the candidates that can be ranked."""
-    if isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 1:
-        raise RankingError(f"k must be a positive integer, got {k!r}")
+    """A given k (a positive integer, :class:`~feature4irl_ros.core.selection.SelectionConfig` checks it),
+    validated against the candidates that can be ranked."""
     if k > n_candidates:
         raise RankingError(f"k={k} is larger than the {n_candidates} candidates: lower k or raise the degree")
     if k > len(ranking.order):

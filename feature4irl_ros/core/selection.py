@@ -14,30 +14,92 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from feature4irl_ros.core.bases import Basis, Normalization, build_basis
+from feature4irl_ros.core.bases import Basis, Normalization, basis_parts, build_basis
 from feature4irl_ros.core.demos import DemonstrationError, Demonstrations
-from feature4irl_ros.core.density import TrajectoryLabels, aggregate_per_trajectory, trajectory_labels
+from feature4irl_ros.core.density import (
+    TrajectoryLabels,
+    aggregate_per_trajectory,
+    check_aggregate,
+    resolve_bandwidth,
+    trajectory_labels,
+)
 from feature4irl_ros.core.feature_set import FeatureSet
-from feature4irl_ros.core.ranking import MIN_TRAJECTORIES, Ranking, RankingError, check_k, choose_k, f_statistics
+from feature4irl_ros.core.ranking import (
+    K_RULES,
+    MIN_TRAJECTORIES,
+    Ranking,
+    RankingError,
+    check_k,
+    choose_k,
+    f_statistics,
+)
 from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 LOG = logging.getLogger(__name__)
 DENSITY_SPACES = ("states", "candidates")
 
-# Defaults chosen on CartPole-v1 expert data against the exact KDE (docs/selection.md): KDE on
-# standardised states with bandwidth 1.0, per-step means, raw (unnormalised) features as the IRL loop
-# learned with, a 2,000-state reference subset scored on 20,000 states, k at the knee of the F curve.
-DEFAULT_BANDWIDTH = 1.0
-DEFAULT_N_REFERENCE = 2000
-DEFAULT_MAX_SCORED = 20000
-# Up to this many demonstration states the exact KDE costs under a second, so it is used instead of
-# the seeded subset (whose draw changed the Acrobot-v1 set for one seed of five, docs/selection.md).
-DEFAULT_EXACT_UP_TO = 10000
-
 
 class SelectionError(InputError):
     """Feature selection cannot run with these inputs; the message names the fix."""
+
+
+def _check_count(name: str, value: int | None) -> None:
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1):
+        raise SelectionError(f"{name} must be a positive integer or None, got {value!r}")
+
+
+@dataclass(frozen=True)
+class SelectionConfig:
+    """Every setting of one selection, validated on construction (defaults: docs/selection.md).
+
+    basis: "polynomial", "rbf", "fourier" or a "+" mix (``degree``, ``include_constant``, ``n_rbf``,
+        ``rbf_width``, ``n_fourier``, ``fourier_lengthscale`` configure the parts), or a ready :class:`Basis`
+        on normalised states.
+    normalization: "none" (raw states, the default the IRL loop learned with), "scale" or "zscore",
+        fitted on the demonstration states and stored in the FeatureSet.
+    bandwidth: KDE bandwidth in standardised units, or "scott"/"silverman".
+    density_space: "states" (standardised states) or "candidates" (standardised candidate features).
+    aggregate: "mean" (per-step means of features and log-density) or "sum" (the paper's sums).
+    n_reference, max_scored_states: KDE approximation budget; None for the exact KDE.
+    exact_up_to: the exact KDE whenever the demonstrations hold at most this many states (None: never).
+    k: number of features; None chooses it by ``k_rule`` ("elbow": knee of the sorted F-statistics, or
+        "cv": one-standard-error rule on cross-validated R² of H; at most ``max_k``).
+    seed: seeds the KDE reference subset, random bases and CV folds; same inputs + seed -> same FeatureSet.
+    """
+
+    basis: str | Basis = "polynomial"
+    degree: int = 2
+    include_constant: bool = False
+    normalization: str | Normalization = "none"
+    n_rbf: int = 10
+    rbf_width: float | None = None
+    n_fourier: int = 10
+    fourier_lengthscale: float = 1.0
+    bandwidth: float | str = 1.0
+    density_space: str = "states"
+    aggregate: str = "mean"
+    n_reference: int | None = 2000
+    max_scored_states: int | None = 20000
+    exact_up_to: int | None = 10000
+    k: int | None = None
+    k_rule: str = "elbow"
+    max_k: int | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.basis, str):
+            basis_parts(self.basis)
+        resolve_bandwidth(self.bandwidth, 2, 1)
+        check_aggregate(self.aggregate)
+        if self.density_space not in DENSITY_SPACES:
+            raise SelectionError(
+                f"density_space '{self.density_space}' unknown: use one of {', '.join(DENSITY_SPACES)}"
+            )
+        if self.k_rule not in K_RULES:
+            raise SelectionError(f"k rule '{self.k_rule}' unknown: use one of {', '.join(K_RULES)} or give k")
+        for name in ("k", "max_k", "n_reference", "max_scored_states", "exact_up_to"):
+            _check_count(name, getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -51,26 +113,9 @@ class CandidateRanking:
     ranking: Ranking
 
 
-def rank_candidates(
-    demos: Demonstrations,
-    *,
-    basis: str | Basis = "polynomial",
-    degree: int = 2,
-    include_constant: bool = False,
-    normalization: str | Normalization = "none",
-    bandwidth: float | str = DEFAULT_BANDWIDTH,
-    density_space: str = "states",
-    aggregate: str = "mean",
-    n_reference: int | None = DEFAULT_N_REFERENCE,
-    max_scored_states: int | None = DEFAULT_MAX_SCORED,
-    exact_up_to: int | None = DEFAULT_EXACT_UP_TO,
-    n_rbf: int = 10,
-    rbf_width: float | None = None,
-    n_fourier: int = 10,
-    fourier_lengthscale: float = 1.0,
-    seed: int = 0,
-) -> CandidateRanking:
-    """Score every candidate feature; see :func:`select_features` for the parameters."""
+def rank_candidates(demos: Demonstrations, config: SelectionConfig | None = None) -> CandidateRanking:
+    """Score every candidate feature of ``demos`` by F-statistic against KDE trajectory log-likelihoods."""
+    cfg = config or SelectionConfig()
     if not isinstance(demos, Demonstrations):
         raise SelectionError(f"expected Demonstrations, got {type(demos).__name__}: build one with Demonstrations")
     if len(demos) < MIN_TRAJECTORIES:
@@ -78,92 +123,48 @@ def rank_candidates(
             f"{len(demos)} demonstration trajectories: selection needs at least {MIN_TRAJECTORIES} "
             "(the F-test regresses over trajectories); record more episodes"
         )
-    if density_space not in DENSITY_SPACES:
-        raise SelectionError(f"density_space '{density_space}' unknown: use one of {', '.join(DENSITY_SPACES)}")
-    states = demos.all_states()
-    if exact_up_to is not None and len(states) <= exact_up_to:
-        n_reference = max_scored_states = None
-    norm = normalization if isinstance(normalization, Normalization) else Normalization.fit(states, normalization)
+    states = demos.states
+    n_reference, max_scored = cfg.n_reference, cfg.max_scored_states
+    if cfg.exact_up_to is not None and len(states) <= cfg.exact_up_to:
+        n_reference = max_scored = None
+    norm = cfg.normalization
+    norm = norm if isinstance(norm, Normalization) else Normalization.fit(states, norm)
     if norm.state_dim != demos.state_dim:
         raise SelectionError(f"normalization is for {norm.state_dim} entries, states have {demos.state_dim}")
     z = norm.apply(states)
-    if isinstance(basis, str):
-        candidate_basis = build_basis(
-            basis, z, degree=degree, include_constant=include_constant, n_rbf=n_rbf, rbf_width=rbf_width,
-            n_fourier=n_fourier, fourier_lengthscale=fourier_lengthscale, seed=seed,
-        )
-    else:
-        candidate_basis = basis
+    candidate_basis = cfg.basis if isinstance(cfg.basis, Basis) else build_basis(
+        cfg.basis, z, degree=cfg.degree, include_constant=cfg.include_constant, n_rbf=cfg.n_rbf,
+        rbf_width=cfg.rbf_width, n_fourier=cfg.n_fourier, fourier_lengthscale=cfg.fourier_lengthscale, seed=cfg.seed,
+    )
     if candidate_basis.state_dim != demos.state_dim:
         raise SelectionError(f"basis is for states of size {candidate_basis.state_dim}, demos have {demos.state_dim}")
     per_state = candidate_basis.evaluate(z)
-    features = aggregate_per_trajectory(per_state, demos.lengths, aggregate)
-    points = per_state if density_space == "candidates" else None
+    features = aggregate_per_trajectory(per_state, demos.lengths, cfg.aggregate)
     labels = trajectory_labels(
-        demos, bandwidth=bandwidth, n_reference=n_reference, max_scored_states=max_scored_states,
-        aggregate=aggregate, points=points, seed=seed,
+        demos, bandwidth=cfg.bandwidth, n_reference=n_reference, max_scored_states=max_scored,
+        aggregate=cfg.aggregate, points=per_state if cfg.density_space == "candidates" else None, seed=cfg.seed,
     )
     ranking = f_statistics(features, labels.labels, candidate_basis.names())
     return CandidateRanking(candidate_basis, norm, features, labels, ranking)
 
 
-def select_features(
-    demos: Demonstrations,
-    *,
-    basis: str | Basis = "polynomial",
-    k: int | None = None,
-    k_rule: str = "elbow",
-    max_k: int | None = None,
-    degree: int = 2,
-    include_constant: bool = False,
-    normalization: str | Normalization = "none",
-    bandwidth: float | str | None = DEFAULT_BANDWIDTH,
-    density_space: str = "states",
-    aggregate: str = "mean",
-    n_reference: int | None = DEFAULT_N_REFERENCE,
-    max_scored_states: int | None = DEFAULT_MAX_SCORED,
-    exact_up_to: int | None = DEFAULT_EXACT_UP_TO,
-    n_rbf: int = 10,
-    rbf_width: float | None = None,
-    n_fourier: int = 10,
-    fourier_lengthscale: float = 1.0,
-    seed: int = 0,
-    env_id: str | None = None,
-) -> FeatureSet:
-    """The top-k candidate features of ``demos`` by F-statistic against KDE trajectory log-likelihoods.
+def select_features(demos: Demonstrations, config: SelectionConfig | None = None, *,
+                    env_id: str | None = None) -> FeatureSet:
+    """The top-k candidate features of ``demos`` (:class:`SelectionConfig` holds the settings).
 
-    basis: "polynomial", "rbf", "fourier" or a "+" mix (``degree``, ``include_constant``, ``n_rbf``,
-        ``rbf_width``, ``n_fourier``, ``fourier_lengthscale`` configure the parts), or a ready :class:`Basis`
-        on normalised states.
-    k: number of features; None chooses it by ``k_rule`` ("elbow": knee of the sorted F-statistics, or
-        "cv": one-standard-error rule on cross-validated R² of H; at most ``max_k``).
-    normalization: "none" (raw states, the default the IRL loop learned with), "scale" or "zscore",
-        fitted on the demonstration states and stored in the FeatureSet.
-    bandwidth: KDE bandwidth in standardised units, or "scott"/"silverman" (None: the default 1.0).
-    density_space: "states" (standardised states) or "candidates" (standardised candidate features).
-    aggregate: "mean" (per-step means of features and log-density) or "sum" (the paper's sums).
-    n_reference, max_scored_states: KDE approximation budget; None for the exact KDE.
-    exact_up_to: the exact KDE whenever the demonstrations hold at most this many states (None: never).
-    seed: seeds the KDE reference subset, random bases and CV folds; same inputs + seed -> same FeatureSet.
-    env_id: label stored in the FeatureSet (default: ``demos.env_id``).
+    ``env_id``: label stored in the FeatureSet (default: ``demos.env_id``).
     """
-    if bandwidth is None:
-        bandwidth = DEFAULT_BANDWIDTH
+    cfg = config or SelectionConfig()
     try:
-        result = rank_candidates(
-            demos, basis=basis, degree=degree, include_constant=include_constant, normalization=normalization,
-            bandwidth=bandwidth, density_space=density_space, aggregate=aggregate, n_reference=n_reference,
-            max_scored_states=max_scored_states, exact_up_to=exact_up_to, n_rbf=n_rbf, rbf_width=rbf_width,
-            n_fourier=n_fourier, fourier_lengthscale=fourier_lengthscale, seed=seed,
-        )
+        result = rank_candidates(demos, cfg)
         ranking = result.ranking
         n_candidates = result.basis.n_outputs
-        if k is None:
-            chosen, evidence = choose_k(ranking, result.trajectory_features, result.labels.labels, rule=k_rule,
-                                        max_k=max_k, seed=seed)
-            rule = k_rule
+        if cfg.k is None:
+            chosen, evidence = choose_k(ranking, result.trajectory_features, result.labels.labels, rule=cfg.k_rule,
+                                        max_k=cfg.max_k, seed=cfg.seed)
+            rule = cfg.k_rule
         else:
-            chosen = check_k(k, ranking, n_candidates)
+            chosen = check_k(cfg.k, ranking, n_candidates)
             evidence = {"rule": "given"}
             rule = f"given:{chosen}"
     except (RankingError, DemonstrationError) as error:
@@ -171,13 +172,13 @@ def select_features(
     names = result.basis.names()
     metadata = {
         "bandwidth": result.labels.bandwidth,
-        "bandwidth_rule": bandwidth if isinstance(bandwidth, str) else "given",
-        "density_space": density_space,
-        "aggregate": aggregate,
+        "bandwidth_rule": cfg.bandwidth if isinstance(cfg.bandwidth, str) else "given",
+        "density_space": cfg.density_space,
+        "aggregate": cfg.aggregate,
         "n_reference": result.labels.n_reference,
         "n_scored_states": int(result.labels.scored_rows.shape[0]),
         "total_states": demos.total_states,
-        "seed": seed,
+        "seed": cfg.seed,
         "k_evidence": evidence,
         "excluded": {names[i]: reason for i, reason in sorted(ranking.excluded.items())},
     }

@@ -98,13 +98,14 @@ class SelectorNode(Node):
         return Demonstrations(tuple(episodes), env_id=env_id)
 
     def _select(self, demos: Any) -> None:
-        from feature4irl_ros.core.selection import select_features
+        from feature4irl_ros.core.selection import SelectionConfig, select_features
         from feature4irl_ros.msgs.conversions import feature_set_to_msg
 
         p = self.params
-        feature_set = select_features(demos, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
-                                      include_constant=p["include_constant"], bandwidth=p["bandwidth"] or None,
-                                      seed=p["seed"], env_id=p["env_id"] or demos.env_id)
+        config = SelectionConfig(k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
+                                 include_constant=p["include_constant"], seed=p["seed"],
+                                 **({"bandwidth": p["bandwidth"]} if p["bandwidth"] else {}))
+        feature_set = select_features(demos, config, env_id=p["env_id"] or demos.env_id)
         self.feature_set = feature_set
         ranking = sorted(zip(feature_set.candidate_names, feature_set.candidate_scores, strict=True),
                          key=lambda item: -np.nan_to_num(item[1], nan=-np.inf))
