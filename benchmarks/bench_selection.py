@@ -3,7 +3,8 @@
 Demonstrations come from the cached true-reward experts (``core/experts.py``, trained once under
 ``.cache/experts/``): 200 CartPole-v1 episodes and 100 Acrobot-v1 episodes (reset seeds from
 ``--rollout-seed``). Acrobot experts finish in ~80 steps, so a second Acrobot case times 100 full
-500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states).
+500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states). ``<task>_bag_*``: the
+shipped demonstration bags ``bags/<env_id>``.
 
 The exact KDE (every state a reference, every state scored: 1e10 kernel terms for CartPole) takes
 minutes on 2 cores; its labels are cached under ``.cache/selection/`` keyed by a hash of the states and
@@ -18,6 +19,7 @@ import resource
 import sys
 import time
 import tracemalloc
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -26,15 +28,14 @@ from scipy.stats import spearmanr
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.ranking import f_statistics
 from feature4irl_ros.core.selection import SelectionConfig, rank_candidates, select_features
-from feature4irl_ros.locate import expert_dir, work_dir
+from feature4irl_ros.core.tasks import shipped_tasks
+from feature4irl_ros.locate import expert_dir, shipped_bag, work_dir
 
 CACHE = work_dir() / ".cache" / "selection"
 
 
 def emit(name: str, value: Any) -> None:
     print(f"{name}={value}", flush=True)
-
-
 
 
 def expert(env_id: str) -> Any:
@@ -70,6 +71,13 @@ def acrobot_random(seed: int) -> Demonstrations:
         return rng.integers(0, 3, size=obs.shape[0])
 
     return rollout_demonstrations(policy, "Acrobot-v1", n_episodes=100, seed=seed)
+
+
+def shipped(env_id: str) -> Callable[[int], Demonstrations]:
+    """The shipped demonstration bag ``bags/<env_id>`` (the rollout seed does not apply)."""
+    from feature4irl_ros.bags.reader import read_demonstrations
+
+    return lambda _seed: read_demonstrations(shipped_bag(env_id))
 
 
 def exact_labels(demos: Demonstrations, settings: dict[str, Any]) -> np.ndarray:
@@ -129,12 +137,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rollout-seed", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-exact", action="store_true", help="skip the (slow, cached) exact-KDE comparison")
-    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500")
+    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500,cartpole_bag,acrobot_bag,pendulum_bag")
     args = parser.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
-    makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random}
+    makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random,
+              **{f"{env_id.split('-')[0].lower()}_bag": shipped(env_id) for env_id in shipped_tasks()}}
     emit("rollout_seed", args.rollout_seed)
     for tag in args.tasks.split(","):
         bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats)

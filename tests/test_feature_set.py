@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -185,3 +186,50 @@ def test_message_with_wrong_names_is_rejected() -> None:
     msg.basis_json = "nope"
     with pytest.raises(FeatureSetError, match="basis_json"):
         feature_set_from_msg(msg)
+
+
+# ------------------------------------------------------------------------------------------ older files and messages
+
+BEFORE_2026_12_16 = Path(__file__).parent / "data" / "feature_set_before_2026-12-16.json"
+
+
+def test_a_feature_set_json_written_before_2026_12_16_still_loads() -> None:
+    old = json.loads(BEFORE_2026_12_16.read_text())
+    fs = FeatureSet.from_json(old["feature_set_json"])
+    assert fs.id == old["id"] and list(fs.names) == old["names"]
+    assert fs.normalization.mode == "zscore" and fs.basis.kind == "polynomial+rbf"
+
+
+def test_a_message_written_before_2026_12_16_still_loads() -> None:
+    """The fixture holds the CDR bytes and fields of a message from the code of commit b4af801, whose
+    basis_json held only the basis, normalisation mode and metadata."""
+    from feature4irl_ros.msgs.conversions import feature_set_from_msg, feature_set_to_msg
+    from feature4irl_ros.msgs.typestore import type_name, typestore
+
+    old = json.loads(BEFORE_2026_12_16.read_text())
+    assert "selected_indices" not in json.loads(old["message_fields"]["basis_json"])  # really the old layout
+    expected = FeatureSet.from_json(old["feature_set_json"])
+    from_cdr = feature_set_from_msg(typestore().deserialize_cdr(bytes.fromhex(old["message_cdr_hex"]),
+                                                                type_name("FeatureSet")))
+    assert from_cdr == expected and from_cdr.id == old["id"]
+    msg = feature_set_to_msg(expected)  # an rclpy message filled with the old fields
+    for name, value in old["message_fields"].items():
+        setattr(msg, name, value)
+    assert feature_set_from_msg(msg) == expected
+    msg.norm_scale = [2.0 * v for v in msg.norm_scale]  # in the old layout the plain fields are the spec
+    with pytest.raises(FeatureSetError, match="does not match its content"):
+        feature_set_from_msg(msg)
+
+
+def test_the_message_spec_is_basis_json_and_the_plain_fields_must_agree() -> None:
+    from feature4irl_ros.msgs.conversions import feature_set_from_msg, feature_set_to_msg
+
+    fs = _selected("polynomial+rbf+fourier", "scale")
+    msg = feature_set_to_msg(fs)
+    assert FeatureSet.from_json(msg.basis_json) == fs  # the same text a FeatureSet file holds
+    for name, value in (("num_trajectories", 7), ("norm_scale", [3.0] * 4), ("state_dim", 5),
+                        ("candidate_scores", [1.0] * len(msg.candidate_scores)), ("id", "0" * 16)):
+        msg = feature_set_to_msg(fs)
+        setattr(msg, name, value)
+        with pytest.raises(FeatureSetError, match=f"{name} .* does not match the spec"):
+            feature_set_from_msg(msg)

@@ -11,7 +11,7 @@ import pytest
 from scipy.stats import spearmanr
 
 from feature4irl_ros.core.bases import BasisError, PolynomialBasis
-from feature4irl_ros.core.demos import DemonstrationError, Demonstrations
+from feature4irl_ros.core.demos import DemonstrationError, Demonstrations, Episode
 from feature4irl_ros.core.density import (
     DensityError,
     resolve_bandwidth,
@@ -239,6 +239,45 @@ def test_bandwidth_rules() -> None:
     for bad in (0.0, -1.0, float("nan"), "wide"):
         with pytest.raises(DensityError, match="bandwidth"):
             resolve_bandwidth(bad, 10, 2)
+
+
+# ------------------------------------------------------------------------------------------ demonstrations
+
+
+def test_demonstrations_store_every_state_once_and_episodes_are_views() -> None:
+    rng = np.random.default_rng(5)
+    episodes = tuple(Episode(states=rng.normal(size=(t, 3)), actions=rng.normal(size=(t - 1, 1)),
+                             rewards=rng.normal(size=t - 1), truncated=True, metadata={"reset_seed": t})
+                     for t in (4, 2, 5))
+    demos = Demonstrations(episodes, ("a", "b", "c"), "Toy-v0")
+    np.testing.assert_array_equal(demos.states, np.concatenate([e.states for e in episodes]))
+    assert not demos.states.flags.writeable and demos.offsets.tolist() == [0, 4, 6, 11]
+    assert all(e.states.base is demos.states for e in demos) and len(demos) == 3
+    assert demos.lengths.tolist() == [4, 2, 5] and demos.total_states == 11 and demos.state_dim == 3
+    assert demos.step_index().tolist() == [0, 1, 2, 3, 0, 1, 0, 1, 2, 3, 4]
+    assert demos.episode_index().tolist() == [0] * 4 + [1] * 2 + [2] * 5
+    assert [e.metadata for e in demos] == [e.metadata for e in episodes] and demos.episodes[2].truncated
+    assert Demonstrations(demos.episodes, demos.state_names).states is demos.states  # no second copy
+    assert Demonstrations(demos.episodes[1:]).states.tolist() == demos.states[4:].tolist()
+    columns = Demonstrations.from_columns(demos.states, demos.offsets, actions=[e.actions for e in demos],
+                                          rewards=[e.rewards for e in demos], truncated=[True] * 3,
+                                          episode_metadata=[e.metadata for e in demos], state_names=("a", "b", "c"))
+    assert all(e.states.base is columns.states for e in columns)
+    np.testing.assert_array_equal(columns.true_returns(), demos.true_returns())
+    assert [e.truncated for e in columns] == [True] * 3 and columns.episodes[0].metadata == {"reset_seed": 4}
+
+
+@pytest.mark.parametrize(("offsets", "extra", "fragment"), [
+    ([0, 4, 4, 11], {}, "rise strictly"),
+    ([0, 4, 12], {}, "rise strictly"),
+    ([1, 11], {}, "rise strictly"),
+    ([0, 5, 11], {"actions": [np.zeros((4, 1))]}, "1 actions entries for 2 episodes"),
+    ([0, 5, 11], {"actions": [np.zeros((4, 1)), np.zeros((3, 1))]}, "actions have 3 rows for 6 states"),
+    ([0, 5, 11], {"rewards": [np.zeros(4), np.full(5, np.nan)]}, "non-finite"),
+])
+def test_from_columns_refuses_bad_layouts(offsets: list[int], extra: dict[str, Any], fragment: str) -> None:
+    with pytest.raises(DemonstrationError, match=fragment):
+        Demonstrations.from_columns(np.zeros((11, 2)), offsets, **extra)
 
 
 # ------------------------------------------------------------------------------------------ bad input

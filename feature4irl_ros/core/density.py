@@ -71,7 +71,7 @@ class GaussianKDE:
 
         ``avoid_rows`` (the scored states) are left out of the draw when enough other rows remain: a
         state that is its own reference gets a self-kernel of weight 1/M instead of the full KDE's 1/N,
-        which biases low-density states upwards (measured in docs/selection.md).
+        which biases low-density states upwards (docs/selection.md).
         """
         if n_reference is not None and n_reference < 1:
             raise DensityError(f"n_reference must be >= 1 or None (all states), got {n_reference}")

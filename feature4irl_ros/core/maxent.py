@@ -81,7 +81,7 @@ class IrlConfig:
     :class:`~feature4irl_ros.core.reward_wrapper.ScaledFeatures`); reported θ is always in the units of
     the given features. ``final_policy``: ``"best_gap"`` returns the policy (and the θ it was trained
     on) of the epoch whose rollouts matched μ_e best, smallest ‖gap‖ — warm-started learners can
-    drift away from a matched policy in later epochs (measured on CartPole); ``"last"`` returns the
+    drift away from a matched policy in later epochs (docs/irl.md); ``"last"`` returns the
     last epoch's. ``theta_init``: ``"uniform"`` θ ~ U[-1, 1] from the run seed (the paper) or
     ``"zero"`` (the first epoch trains on a zero reward, so its rollouts are those of an untrained
     policy and the first step points from them towards the expert).

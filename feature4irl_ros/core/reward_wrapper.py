@@ -54,7 +54,7 @@ class WithConstant(_WrappedFeatures):
     """``φ`` followed by the constant feature ``"1"``: lets θ learn a per-step survival bonus or step penalty.
 
     Without it, feature matching on tasks that end early (CartPole, Acrobot) can settle on a reward
-    whose sign makes ending the episode optimal (measured: ~9-step CartPole episodes for every epoch).
+    whose sign makes ending the episode optimal (docs/irl.md).
     """
 
     @property
@@ -114,7 +114,7 @@ def reward_scale(theta: FloatArray) -> float:
     """``1 / max(1, ‖θ‖)``: keeps the learner's reward bounded by ‖φ‖ however far θ grows.
 
     A large ‖θ‖ gives large value-function losses; SB3 clips the gradient norm of policy and value
-    losses together, so without this the policy gradient is starved (measured: ‖θ‖ ≈ 1000 stalled PPO).
+    losses together, so without this the policy gradient is starved (docs/irl.md).
     """
     return 1.0 / max(1.0, float(np.linalg.norm(theta)))
 

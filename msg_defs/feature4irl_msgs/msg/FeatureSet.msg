@@ -1,4 +1,5 @@
 # Reward features chosen by the automated selection, with everything needed to rebuild phi(s).
+# The spec is basis_json; the plain fields are a readable summary of it (docs/selection.md).
 # header.stamp: time the selection finished.
 std_msgs/Header header
 # Content id: hex SHA-256 prefix of the canonical JSON spec; RewardWeights refer to it.
@@ -19,7 +20,8 @@ bool include_constant
 float64[] norm_offset
 # Normalisation scales, length state_dim (1 = raw state).
 float64[] norm_scale
-# Full basis spec as JSON (parameters of RBF/Fourier bases); rebuilds phi(s) exactly.
+# The whole spec as JSON (FeatureSet.to_json, the text a FeatureSet file holds): the one source that
+# rebuilds phi(s) exactly; every other field summarises it and must agree with it.
 string basis_json
 # Names of the selected features, in order of the reward weights.
 string[] feature_names
