@@ -20,7 +20,9 @@ class DemonstrationError(InputError):
 
 
 def _frozen_float_array(values: ArrayLike, *, name: str, ndim: int) -> FloatArray:
-    array = np.array(values, dtype=np.float64, copy=True)
+    """A checked read-only float64 copy; a read-only float64 array (e.g. a view of a frozen column) is kept."""
+    frozen = isinstance(values, np.ndarray) and values.dtype == np.float64 and not values.flags.writeable
+    array = np.asarray(values, dtype=np.float64) if frozen else np.array(values, dtype=np.float64, copy=True)
     if array.ndim != ndim:
         raise DemonstrationError(f"{name} must be {ndim}-D, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
@@ -31,26 +33,6 @@ def _frozen_float_array(values: ArrayLike, *, name: str, ndim: int) -> FloatArra
         )
     array.setflags(write=False)
     return array
-
-
-def _checked_actions_rewards(n_states: int, actions: ArrayLike | None,
-                             rewards: ArrayLike | None) -> tuple[FloatArray | None, FloatArray | None]:
-    """Frozen ``(T or T-1, m)`` actions and one reward per action, checked against ``n_states`` states."""
-    if actions is not None:
-        actions = np.asarray(actions, dtype=np.float64)
-        actions = _frozen_float_array(actions[:, None] if actions.ndim == 1 else actions, name="actions", ndim=2)
-        if actions.shape[0] not in (n_states, n_states - 1):
-            raise DemonstrationError(
-                f"actions have {actions.shape[0]} rows for {n_states} states: "
-                "expected one action per state, or one fewer (final state without action)"
-            )
-    if rewards is not None:
-        rewards = _frozen_float_array(rewards, name="rewards", ndim=1)
-        if actions is not None and rewards.shape[0] != actions.shape[0]:
-            raise DemonstrationError(
-                f"rewards have {rewards.shape[0]} entries for {actions.shape[0]} actions: one reward per action"
-            )
-    return actions, rewards
 
 
 @dataclass(frozen=True)
@@ -77,10 +59,27 @@ class Episode:
             raise DemonstrationError("an episode has no states: remove empty episodes")
         if states.shape[1] == 0:
             raise DemonstrationError("states have zero width: the state vector must have d >= 1 entries")
-        actions, rewards = _checked_actions_rewards(states.shape[0], self.actions, self.rewards)
-        for name, value in (("states", states), ("actions", actions), ("rewards", rewards),
-                            ("metadata", dict(self.metadata))):
-            object.__setattr__(self, name, value)
+        object.__setattr__(self, "states", states)
+        if self.actions is not None:
+            actions = np.asarray(self.actions, dtype=np.float64)
+            if actions.ndim == 1:
+                actions = actions[:, None]
+            actions = _frozen_float_array(actions, name="actions", ndim=2)
+            if actions.shape[0] not in (states.shape[0], states.shape[0] - 1):
+                raise DemonstrationError(
+                    f"actions have {actions.shape[0]} rows for {states.shape[0]} states: "
+                    "expected one action per state, or one fewer (final state without action)"
+                )
+            object.__setattr__(self, "actions", actions)
+        if self.rewards is not None:
+            rewards = _frozen_float_array(self.rewards, name="rewards", ndim=1)
+            expected = self.actions.shape[0] if self.actions is not None else None
+            if expected is not None and rewards.shape[0] != expected:
+                raise DemonstrationError(
+                    f"rewards have {rewards.shape[0]} entries for {expected} actions: one reward per action"
+                )
+            object.__setattr__(self, "rewards", rewards)
+        object.__setattr__(self, "metadata", dict(self.metadata))
 
     @classmethod
     def from_checked(cls, states: FloatArray, actions: FloatArray | None, rewards: FloatArray | None, *,
@@ -202,22 +201,16 @@ class Demonstrations:
                 or np.any(np.diff(bounds) < 1):
             raise DemonstrationError(f"offsets must rise strictly from 0 to the {len(column)} states "
                                      f"(one more entry than episodes; no empty episode), got {bounds.tolist()}")
-        if column.shape[1] == 0:
-            raise DemonstrationError("states have zero width: the state vector must have d >= 1 entries")
+        per_episode: dict[str, Sequence[Any]] = {name: values for name, values in (
+            ("actions", actions), ("rewards", rewards), ("terminated", terminated), ("truncated", truncated),
+            ("metadata", episode_metadata)) if values is not None}
         n = len(bounds) - 1
-        for name, values in (("actions", actions), ("rewards", rewards), ("terminated", terminated),
-                             ("truncated", truncated), ("episode_metadata", episode_metadata)):
-            if values is not None and len(values) != n:
+        for name, values in per_episode.items():
+            if len(values) != n:
                 raise DemonstrationError(f"{len(values)} {name} entries for {n} episodes: give one per episode")
-        episodes = []
-        for i, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)):
-            acts, rews = _checked_actions_rewards(b - a, None if actions is None else actions[i],
-                                                  None if rewards is None else rewards[i])
-            episodes.append(Episode.from_checked(
-                column[a:b], acts, rews, terminated=bool(terminated[i]) if terminated is not None else False,
-                truncated=bool(truncated[i]) if truncated is not None else False,
-                metadata=episode_metadata[i] if episode_metadata is not None else {}))
-        return cls(tuple(episodes), tuple(state_names), env_id, metadata or {})
+        episodes = tuple(Episode(column[a:b], **{name: values[i] for name, values in per_episode.items()})
+                         for i, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)))
+        return cls(episodes, tuple(state_names), env_id, metadata or {})
 
     @classmethod
     def from_arrays(
