@@ -42,8 +42,7 @@ from feature4irl_ros.core.baselines import baseline_feature_set
 from feature4irl_ros.core.learners import LearnerConfig
 from feature4irl_ros.core.maxent import EpochStats, IrlConfig, MaxEntIRL
 from feature4irl_ros.core.tasks import task_settings
-
-REPO = Path(__file__).resolve().parents[1]
+from feature4irl_ros.locate import shipped_bag
 
 
 def run_until_threshold(env_id: str, features: Any, demos: Any, *, seed: int, retrain: str, timesteps: int,
@@ -101,7 +100,7 @@ def main() -> None:
     threshold = float(settings["threshold"])
     if args.ours_timesteps is None:
         args.ours_timesteps = int(settings["experiments"]["full"]["timesteps_per_epoch"])
-    demos = read_demonstrations(REPO / "bags" / args.env)
+    demos = read_demonstrations(shipped_bag(args.env))
     features = baseline_feature_set("proposed", args.env, demos=demos, seed=args.seed)
     common = {"seed": args.seed, "threshold": threshold}
     ours_kwargs = {**common, "retrain": "warm", "timesteps": args.ours_timesteps, "max_epochs": args.ours_max_epochs,

@@ -23,6 +23,7 @@ from feature4irl_ros.core.experts import cached_expert
 from feature4irl_ros.core.learners import RETRAIN_MODES, LearnerConfig
 from feature4irl_ros.core.maxent import FEATURE_SCALINGS, STEP_RULES, THETA_INITS, EpochStats, IrlConfig, MaxEntIRL
 from feature4irl_ros.core.tasks import task_settings
+from feature4irl_ros.locate import shipped_bag
 
 
 def main() -> None:
@@ -61,7 +62,7 @@ def main() -> None:
     n_demos = args.demos or int(settings["irl"].get("num_trajectories", 100))
 
     start = time.perf_counter()
-    shipped = args.bag or Path(__file__).resolve().parents[1] / "bags" / args.env
+    shipped = args.bag or shipped_bag(args.env)
     if args.demos_from == "shipped" and shipped.exists():
         from feature4irl_ros.bags.reader import read_demonstrations
 
