@@ -66,15 +66,12 @@ def model_policy(model: object, *, deterministic: bool) -> Policy:
 
 def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8,
                      torch_seed: int | None = None) -> Demonstrations:
-    """The one rollout loop: a full episode per reset seed, in the order of ``seeds``.
+    """The one rollout loop: a full episode per reset seed, in the order of ``seeds``, ``n_parallel`` envs
+    stepped as a batch (one policy call per step; a slot starts the next seed when its episode ends).
 
-    ``n_parallel`` envs are stepped as a batch (one ``(n, d)`` policy call per step); each slot starts
-    the next seed as soon as its episode ends, so short episodes are not over-represented. A
-    deterministic policy gives the same episodes for any ``n_parallel``. ``torch_seed``: seed torch's
-    generator for stochastic SB3 actions inside a forked generator (the caller's is left as it was);
-    None uses the caller's generator. Episodes hold every state including the final one, one
-    action/reward per step and ``metadata`` ``{"episode": i, "reset_seed": seeds[i]}``, the layout
-    the bag reader produces from a recording.
+    ``torch_seed``: seeds stochastic SB3 actions in a forked torch generator (None: the caller's). Episodes
+    hold every state including the final one, one action/reward per step and ``metadata``
+    ``{"episode": i, "reset_seed": seeds[i]}``, the layout the bag reader produces from a recording.
     """
     import torch
 
