@@ -3,7 +3,8 @@
 Demonstrations come from the cached true-reward experts (``core/experts.py``, trained once under
 ``.cache/experts/``): 200 CartPole-v1 episodes and 100 Acrobot-v1 episodes (reset seeds from
 ``--rollout-seed``). Acrobot experts finish in ~80 steps, so a second Acrobot case times 100 full
-500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states).
+500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states). ``<task>_bag_*``: the
+shipped demonstration bags ``bags/<env_id>``.
 
 The exact KDE (every state a reference, every state scored: 1e10 kernel terms for CartPole) takes
 minutes on 2 cores; its labels are cached under ``.cache/selection/`` keyed by a hash of the states and
@@ -18,6 +19,7 @@ import resource
 import sys
 import time
 import tracemalloc
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -25,16 +27,15 @@ from scipy.stats import spearmanr
 
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.ranking import f_statistics
-from feature4irl_ros.core.selection import rank_candidates, select_features
-from feature4irl_ros.locate import expert_dir, work_dir
+from feature4irl_ros.core.selection import SelectionConfig, rank_candidates, select_features
+from feature4irl_ros.core.tasks import shipped_tasks
+from feature4irl_ros.locate import expert_dir, shipped_bag, work_dir
 
 CACHE = work_dir() / ".cache" / "selection"
 
 
 def emit(name: str, value: Any) -> None:
     print(f"{name}={value}", flush=True)
-
-
 
 
 def expert(env_id: str) -> Any:
@@ -72,15 +73,22 @@ def acrobot_random(seed: int) -> Demonstrations:
     return rollout_demonstrations(policy, "Acrobot-v1", n_episodes=100, seed=seed)
 
 
+def shipped(env_id: str) -> Callable[[int], Demonstrations]:
+    """The shipped demonstration bag ``bags/<env_id>`` (the rollout seed does not apply)."""
+    from feature4irl_ros.bags.reader import read_demonstrations
+
+    return lambda _seed: read_demonstrations(shipped_bag(env_id))
+
+
 def exact_labels(demos: Demonstrations, settings: dict[str, Any]) -> np.ndarray:
     """H from the exact KDE (cached on disk)."""
-    digest = hashlib.sha256(demos.all_states().tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
+    digest = hashlib.sha256(demos.states.tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
                             .encode()).hexdigest()[:20]
     path = CACHE / f"exact-{digest}.npy"
     if path.is_file():
         return np.load(path)
     start = time.perf_counter()
-    result = rank_candidates(demos, n_reference=None, max_scored_states=None, **settings)
+    result = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None, **settings))
     emit("exact_kde_s", round(time.perf_counter() - start, 1))
     CACHE.mkdir(parents=True, exist_ok=True)
     np.save(path, result.labels.labels)
@@ -93,7 +101,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        fs = select_features(demos, seed=0)
+        fs = select_features(demos)
         times.append(time.perf_counter() - start)
     emit(f"{tag}_selection_s", round(min(times), 3))
     emit(f"{tag}_selection_median_s", round(float(np.median(times)), 3))
@@ -103,7 +111,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     order = np.argsort(-np.nan_to_num(np.array(fs.candidate_scores), nan=-np.inf), kind="stable")
     emit(f"{tag}_ranking", ",".join(fs.candidate_names[i] for i in order))
     tracemalloc.start()
-    select_features(demos, seed=0)
+    select_features(demos)
     emit(f"{tag}_selection_peak_alloc_mb", round(tracemalloc.get_traced_memory()[1] / 2**20, 1))
     tracemalloc.stop()
     if not exact:
@@ -111,7 +119,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     settings = {"bandwidth": fs.metadata["bandwidth"], "density_space": fs.metadata["density_space"],
                 "aggregate": fs.metadata["aggregate"]}
     truth = exact_labels(demos, settings)
-    approx = rank_candidates(demos, seed=0, **settings)
+    approx = rank_candidates(demos, SelectionConfig(seed=0, **settings))
     truth_scores = f_statistics(approx.trajectory_features, truth).scores
     valid = np.isfinite(truth_scores)
     emit(f"{tag}_rank_corr", round(float(spearmanr(approx.ranking.scores[valid], truth_scores[valid])[0]), 4))
@@ -119,7 +127,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
     exact_order = np.argsort(-np.where(valid, truth_scores, -np.inf), kind="stable")
     emit(f"{tag}_exact_ranking", ",".join(fs.candidate_names[i] for i in exact_order))
     for seed in (1, 2):
-        other = rank_candidates(demos, seed=seed, **settings)
+        other = rank_candidates(demos, SelectionConfig(seed=seed, **settings))
         emit(f"{tag}_rank_corr_seed{seed}",
              round(float(spearmanr(other.ranking.scores[valid], truth_scores[valid])[0]), 4))
 
@@ -129,12 +137,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rollout-seed", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-exact", action="store_true", help="skip the (slow, cached) exact-KDE comparison")
-    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500")
+    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500,cartpole_bag,acrobot_bag,pendulum_bag")
     args = parser.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
-    makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random}
+    makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random,
+              **{f"{env_id.split('-')[0].lower()}_bag": shipped(env_id) for env_id in shipped_tasks()}}
     emit("rollout_seed", args.rollout_seed)
     for tag in args.tasks.split(","):
         bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,7 +20,9 @@ class DemonstrationError(InputError):
 
 
 def _frozen_float_array(values: ArrayLike, *, name: str, ndim: int) -> FloatArray:
-    array = np.array(values, dtype=np.float64, copy=True)
+    """A checked read-only float64 copy; a read-only float64 array (e.g. a view of a frozen column) is kept."""
+    frozen = isinstance(values, np.ndarray) and values.dtype == np.float64 and not values.flags.writeable
+    array = np.asarray(values, dtype=np.float64) if frozen else np.array(values, dtype=np.float64, copy=True)
     if array.ndim != ndim:
         raise DemonstrationError(f"{name} must be {ndim}-D, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
@@ -107,17 +110,38 @@ class Episode:
         return float(np.sum(self.rewards)) if self.rewards is not None else float("nan")
 
 
+def _shared_column(episodes: tuple[Episode, ...]) -> FloatArray | None:
+    """The frozen ``(N, d)`` array whose consecutive row blocks the episodes' states are, if there is one."""
+    first = episodes[0].states
+    owner = first if first.base is None else first.base
+    if not (isinstance(owner, np.ndarray) and owner.ndim == 2 and owner.dtype == np.float64
+            and owner.flags.c_contiguous and not owner.flags.writeable):
+        return None
+    start = address = owner.__array_interface__["data"][0]
+    for episode in episodes:
+        states = episode.states
+        if (states.base is not owner and states is not owner) or states.shape[1] != owner.shape[1] \
+                or states.strides != owner.strides or states.__array_interface__["data"][0] != address:
+            return None
+        address += states.nbytes
+    return owner if address == start + owner.nbytes else None
+
+
 @dataclass(frozen=True)
 class Demonstrations:
-    """An immutable, non-empty set of episodes with one state size ``d``.
+    """An immutable, non-empty set of episodes with one state size ``d``, stored column-wise.
 
-    ``state_names`` defaults to ``s0..s(d-1)``; ``env_id`` may be empty for data from a robot bag.
+    ``states`` ``(N, d)`` holds every state once, episode after episode (read-only); episode ``i`` is rows
+    ``offsets[i]:offsets[i + 1]`` and ``episodes[i].states`` is a view of them. ``state_names`` defaults
+    to ``s0..s(d-1)``; ``env_id`` may be empty for data from a robot bag.
     """
 
     episodes: tuple[Episode, ...]
     state_names: tuple[str, ...] = ()
     env_id: str = ""
     metadata: Mapping[str, Any] = field(default_factory=dict)
+    states: FloatArray = field(init=False, repr=False, compare=False)
+    offsets: NDArray[np.int64] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         episodes = tuple(self.episodes)
@@ -132,12 +156,61 @@ class Demonstrations:
                 f"episodes have mixed state sizes {dims}: all states must have the same length "
                 "(pick one state topic/layout per demonstration set)"
             )
-        object.__setattr__(self, "episodes", episodes)
         names = tuple(self.state_names) or tuple(f"s{i}" for i in range(dims[0]))
         if len(names) != dims[0]:
             raise DemonstrationError(f"{len(names)} state names for states of size {dims[0]}")
-        object.__setattr__(self, "state_names", names)
-        object.__setattr__(self, "metadata", dict(self.metadata))
+        offsets = np.zeros(len(episodes) + 1, dtype=np.int64)
+        offsets[1:] = np.cumsum([episode.length for episode in episodes])
+        offsets.setflags(write=False)
+        column = _shared_column(episodes)
+        if column is None:
+            column = np.concatenate([episode.states for episode in episodes], axis=0)
+            column.setflags(write=False)
+            views = []
+            for episode, a, b in zip(episodes, offsets[:-1].tolist(), offsets[1:].tolist(), strict=True):
+                view = copy.copy(episode)
+                object.__setattr__(view, "states", column[a:b])
+                views.append(view)
+            episodes = tuple(views)
+        for name, value in (("episodes", episodes), ("state_names", names), ("metadata", dict(self.metadata)),
+                            ("states", column), ("offsets", offsets)):
+            object.__setattr__(self, name, value)
+
+    @classmethod
+    def from_columns(
+        cls,
+        states: ArrayLike,
+        offsets: ArrayLike,
+        *,
+        actions: Sequence[ArrayLike | None] | None = None,
+        rewards: Sequence[ArrayLike | None] | None = None,
+        terminated: Sequence[bool] | None = None,
+        truncated: Sequence[bool] | None = None,
+        episode_metadata: Sequence[Mapping[str, Any]] | None = None,
+        state_names: Sequence[str] = (),
+        env_id: str = "",
+        metadata: Mapping[str, Any] | None = None,
+    ) -> Demonstrations:
+        """Build from all states ``(N, d)`` and episode offsets ``(n + 1,)`` (``0 = o_0 < ... < o_n = N``).
+
+        The states are checked and copied once; the per-episode sequences (length n) are optional.
+        """
+        column = _frozen_float_array(states, name="states", ndim=2)
+        bounds = np.asarray(offsets, dtype=np.int64)
+        if bounds.ndim != 1 or len(bounds) < 2 or bounds[0] != 0 or bounds[-1] != len(column) \
+                or np.any(np.diff(bounds) < 1):
+            raise DemonstrationError(f"offsets must rise strictly from 0 to the {len(column)} states "
+                                     f"(one more entry than episodes; no empty episode), got {bounds.tolist()}")
+        per_episode: dict[str, Sequence[Any]] = {name: values for name, values in (
+            ("actions", actions), ("rewards", rewards), ("terminated", terminated), ("truncated", truncated),
+            ("metadata", episode_metadata)) if values is not None}
+        n = len(bounds) - 1
+        for name, values in per_episode.items():
+            if len(values) != n:
+                raise DemonstrationError(f"{len(values)} {name} entries for {n} episodes: give one per episode")
+        episodes = tuple(Episode(column[a:b], **{name: values[i] for name, values in per_episode.items()})
+                         for i, (a, b) in enumerate(zip(bounds[:-1].tolist(), bounds[1:].tolist(), strict=True)))
+        return cls(episodes, tuple(state_names), env_id, metadata or {})
 
     @classmethod
     def from_arrays(
@@ -169,24 +242,28 @@ class Demonstrations:
 
     @property
     def state_dim(self) -> int:
-        return self.episodes[0].state_dim
+        return int(self.states.shape[1])
 
     @property
     def lengths(self) -> NDArray[np.int64]:
         """``(n_episodes,)`` number of states per episode."""
-        return np.array([episode.length for episode in self.episodes], dtype=np.int64)
+        return np.diff(self.offsets)
 
     @property
     def total_states(self) -> int:
-        return int(self.lengths.sum())
+        return int(self.states.shape[0])
 
     def all_states(self) -> FloatArray:
-        """``(sum T_i, d)`` all states stacked in episode order."""
-        return np.concatenate([episode.states for episode in self.episodes], axis=0)
+        """The :attr:`states` column (no copy); kept for callers not yet moved to the attribute."""
+        return self.states
 
     def episode_index(self) -> NDArray[np.int64]:
-        """``(sum T_i,)`` episode number of every row of :meth:`all_states`."""
+        """``(N,)`` episode number of every row of :attr:`states`."""
         return np.repeat(np.arange(len(self.episodes)), self.lengths)
+
+    def step_index(self) -> NDArray[np.int64]:
+        """``(N,)`` time step t of every row of :attr:`states` within its episode."""
+        return np.arange(self.total_states) - np.repeat(self.offsets[:-1], self.lengths)
 
     def true_returns(self) -> FloatArray:
         """``(n_episodes,)`` true returns (NaN where rewards are unknown)."""
