@@ -77,7 +77,7 @@ def test_play_rate_0_delivers_every_message_in_order_fast() -> None:
     got, elapsed = run_play(expected, "--rate", "0")
     assert {t: len(v) for t, v in got.items()} == {t: n for t, (_, n) in expected.items()}
     states = got["/sim/state"]
-    np.testing.assert_array_equal(np.array([s[2] for s in states]), demos.all_states())
+    np.testing.assert_array_equal(np.array([s[2] for s in states]), demos.states)
     assert [(s[0], s[1]) for s in states] == [(i, k) for i, e in enumerate(demos) for k in range(e.length)]
     actions = np.array([a[2] for a in got["/sim/action"]])
     np.testing.assert_array_equal(actions, np.concatenate([e.actions for e in demos]))

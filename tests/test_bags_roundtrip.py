@@ -188,7 +188,7 @@ def test_independent_mcap_reader_sees_the_same_messages(tmp_path: Path) -> None:
     n_actions = sum(len(e.actions) for e in demos)
     assert counts == {"/sim/state": n_states, "/sim/action": n_actions, "/demo/episode": len(demos)}
     assert summary.statistics.message_count == n_states + n_actions + len(demos)
-    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.all_states())
+    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.states)
     assert [s.step for s in states[:3]] == [0, 1, 2] and states[0].env_id == "Toy-v0"
     assert "rosbag2" in metadata  # rosbag2's own record: `ros2 bag info` reads the same bag
 
@@ -272,5 +272,5 @@ def test_bags_read_with_rosbags_reader(tmp_path: Path) -> None:
         states = [store.deserialize_cdr(data, conn.msgtype) for conn, _, data in reader.messages()
                   if conn.topic == "/sim/state"]
         custom = reader.storage.metadata.custom
-    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.all_states())
+    np.testing.assert_array_equal(np.array([s.observation for s in states]), demos.states)
     assert custom is not None and custom["seed"] == "9" and custom["env_id"] == "Toy-v0"

@@ -32,7 +32,7 @@ def test_shipped_bag_matches_manifest(env_id: str) -> None:
     assert entry["bytes"] <= 10_000_000
     demos = read_demonstrations(bag)
     assert len(demos) == SHIPPED[env_id] == entry["episodes"]
-    states = demos.all_states()
+    states = demos.states
     env = make_env(env_id)
     try:
         assert states.shape[1] == env.observation_space.shape[0]

@@ -253,10 +253,6 @@ class Demonstrations:
     def total_states(self) -> int:
         return int(self.states.shape[0])
 
-    def all_states(self) -> FloatArray:
-        """The :attr:`states` column (no copy); kept for callers not yet moved to the attribute."""
-        return self.states
-
     def episode_index(self) -> NDArray[np.int64]:
         """``(N,)`` episode number of every row of :attr:`states`."""
         return np.repeat(np.arange(len(self.episodes)), self.lengths)
