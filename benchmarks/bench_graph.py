@@ -1,12 +1,16 @@
-"""Lockstep speed: simulator + expert processes over DDS against the same loop in-process.
+"""Lockstep speed: simulator + expert processes over DDS, per rclpy executor, against the loop in-process.
 
 Prints ``name=value`` lines:
-``lockstep_dds_steps_per_s``: CartPole steps per second between the expert's first and last recorded
-state (timestamps in the bag), simulator and expert as separate processes on a private ROS domain;
+``lockstep_dds_steps_per_s_<executor>``: CartPole steps per second between the expert's first and
+last recorded state (timestamps in the bag), simulator and expert as separate processes on a private
+ROS domain, both spun by ``executor`` (``events`` = rclpy.experimental.EventsExecutor, the nodes'
+default, also printed as ``lockstep_dds_steps_per_s``; ``single`` = SingleThreadedExecutor);
 ``inprocess_steps_per_s``: the same policy forward and ``env.step`` in one Python loop, no ROS;
-``dds_over_inprocess``: their ratio. Both use the numpy policy forward the expert node uses.
+``dds_over_inprocess``: the default executor's rate over it. Both use the expert node's numpy policy.
 The policy is the cached CartPole expert (``.cache/experts/``) when present, else a 64-step PPO.
-Usage: ``.venv/bin/python benchmarks/bench_graph.py [--steps 5000] [--seed 0]``.
+Usage: ``.venv/bin/python benchmarks/bench_graph.py [--steps 5000] [--seed 0] [--executors events,single]``.
+Code before the nodes used public executors (``git show 34fb534``) had an executor-free wait-set loop
+and its own CDR field readers; docs/graph.md compares the two runs.
 """
 
 from __future__ import annotations
@@ -48,22 +52,24 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def dds_run(policy: Path, steps: int, seed: int, workdir: Path) -> tuple[int, float, int, dict[str, float]]:
+def dds_run(policy: Path, steps: int, seed: int, workdir: Path, executor: str | None
+            ) -> tuple[int, float, int, dict[str, float]]:
     """(steps, seconds, episodes, CPU µs per step of each process) of one recording of >= ``steps`` steps."""
     from rosbags.rosbag2 import Reader
 
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(101, 200))  # private: no other graph on it
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    bag = workdir / "bag"
+    bag = workdir / f"bag-{executor}"
+    chosen = ["-p", f"executor:={executor}"] if executor else []
     # max_episodes bounds the run; the expert needs n_episodes complete ones, the simulator stops after them
     n_episodes = max(1, steps // 9)  # upper bound (CartPole episodes have >= 9 steps); trimmed below
     logs = [open(workdir / "simulator.log", "wb"), open(workdir / "expert.log", "wb")]
     sim = subprocess.Popen([str(VENV_BIN / "simulator"), "--ros-args", "-p", f"env_id:={ENV_ID}", "-p",
-                            f"seed:={seed}"], env=env, stdout=logs[0], stderr=subprocess.STDOUT)
+                            f"seed:={seed}", *chosen], env=env, stdout=logs[0], stderr=subprocess.STDOUT)
     expert = subprocess.Popen([str(VENV_BIN / "expert"), "--ros-args", "-p", f"policy:={policy}", "-p",
-                               f"n_episodes:={n_episodes}", "-p", f"bag_path:={bag}"], env=env, stdout=logs[1],
-                              stderr=subprocess.STDOUT)
+                               f"n_episodes:={n_episodes}", "-p", f"bag_path:={bag}", *chosen], env=env,
+                              stdout=logs[1], stderr=subprocess.STDOUT)
     try:
         # Stop once enough steps are on disk: the expert's SIGINT finalises the bag.
         deadline = time.monotonic() + 600
@@ -135,21 +141,32 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000, help="lockstep steps to time (at least)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--executors", default="events,single",
+                        help="comma-separated values of the nodes' 'executor' parameter to time, in this order; "
+                             "'' = the nodes' default only (code without the parameter)")
     args = parser.parse_args()
+    executors: list[str | None] = [e for e in args.executors.split(",") if e] or [None]
+    rates: dict[str | None, float] = {}
     with tempfile.TemporaryDirectory(prefix="bench_graph_") as tmp:
         workdir = Path(tmp)
         policy, label = policy_path(workdir, args.seed)
-        dds_steps, dds_s, episodes, cpu = dds_run(policy, args.steps, args.seed, workdir)
-        local_steps, local_s = inprocess_run(policy, dds_steps, args.seed)
-    dds_rate, local_rate = dds_steps / dds_s, local_steps / local_s
-    print(f"policy={label}")
-    print(f"lockstep_steps={dds_steps}")
-    print(f"lockstep_episodes={episodes}")
-    print(f"lockstep_dds_steps_per_s={dds_rate:.0f}")
+        print(f"policy={label}")
+        for executor in executors:
+            dds_steps, dds_s, episodes, cpu = dds_run(policy, args.steps, args.seed, workdir, executor)
+            suffix = f"_{executor}" if executor else ""
+            rates[executor] = dds_steps / dds_s
+            print(f"lockstep_steps{suffix}={dds_steps}")
+            print(f"lockstep_episodes{suffix}={episodes}")
+            print(f"lockstep_dds_steps_per_s{suffix}={rates[executor]:.0f}")
+            for name, value in cpu.items():
+                print(f"{name}_cpu_us_per_step{suffix}={value:.0f}")
+        local_steps, local_s = inprocess_run(policy, args.steps, args.seed)
+    default_rate = rates.get("events", rates[executors[0]])
+    local_rate = local_steps / local_s
+    if executors != [None]:
+        print(f"lockstep_dds_steps_per_s={default_rate:.0f}")
     print(f"inprocess_steps_per_s={local_rate:.0f}")
-    print(f"dds_over_inprocess={dds_rate / local_rate:.3f}")
-    for name, value in cpu.items():
-        print(f"{name}_cpu_us_per_step={value:.0f}")
+    print(f"dds_over_inprocess={default_rate / local_rate:.3f}")
     print(f"load_average_1min={os.getloadavg()[0]:.2f}")
 
 

@@ -1,10 +1,11 @@
 """Expert node: drives the simulator with an SB3 policy and records the demonstrations to a bag.
 
-For every new ``/sim/state`` it sends one ``/sim/action`` for that (episode, step); states it has
+For every new ``sim/state`` it sends one ``sim/action`` for that (episode, step); states it has
 already answered (the simulator's start-up re-sends) get the same action again and are not recorded
-twice; older ones are ignored. Episodes are recorded from their step-0 state on: ``/sim/state`` and
-``/demo/episode`` as the CDR bytes that arrived (``raw=True`` subscriptions, nothing re-encoded) and
-``/sim/action`` as the bytes this node published, in the layout of ``feature4irl_ros.bags``. After
+twice; older ones are ignored. Episodes are recorded from their step-0 state on: states and episode
+summaries as the CDR bytes that arrived (``raw=True`` subscriptions, nothing re-encoded) and actions
+as the bytes this node published, under the root-namespace names ``/sim/state``, ``/sim/action`` and
+``/demo/episode`` of the layout of ``feature4irl_ros.bags`` (whatever namespace the node runs in). After
 ``n_episodes`` complete episodes (terminal state and EpisodeSummary) the bag is finalised and the node
 exits 0; Ctrl-C/SIGTERM finalise it too (the unfinished episode stays incomplete and readers skip it).
 
@@ -19,25 +20,22 @@ from __future__ import annotations
 import json
 import pickle
 import time
+from array import array
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import rclpy
 from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 
-from feature4irl_ros.bags.cdr import encode_action
 from feature4irl_ros.errors import InputError
-from feature4irl_ros.nodes.params import ParamSpec, declare_validated
-from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, STATE_QOS
-from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
-from feature4irl_ros.nodes.wire import StateHead, WireError, decode_state_head
+from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import ACTION_QOS, ACTION_TOPIC, EPISODE_QOS, EPISODE_TOPIC, STATE_QOS, STATE_TOPIC
+from feature4irl_ros.nodes.runner import JobNode, run_node
 
-STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "/sim/state", "/sim/action", "/demo/episode"
+# Topic names in the bag: the root-namespace names every reader expects.
+BAG_STATE, BAG_ACTION, BAG_EPISODE = (f"/{topic}" for topic in (STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC))
 # How long to wait for the last episode's EpisodeSummary after its terminal state.
 SUMMARY_GRACE_S = 2.0
 
@@ -79,6 +77,7 @@ PARAMS = (
               "one chunk per episode written once its summary arrived: with the simulator's "
               "stamp_clock:=simulated the same seeds give the same bag bytes (an unfinished episode is "
               "written at shutdown, lost on SIGKILL)"),
+    EXECUTOR_PARAM,
 )
 
 
@@ -86,9 +85,12 @@ def load_policy(path: str, *, algo: str, sha256: str, vecnormalize: str) -> Any:
     """``ExpertPolicy`` from explicit paths; ``vecnormalize`` overrides the statistics beside the zip."""
     from feature4irl_ros.core.experts import ExpertPolicy, ObsStats
 
-    if vecnormalize.endswith(".json"):
-        return ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None, obs_rms_path=vecnormalize)
-    policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
+    try:  # ExpertPolicy.load reports a bad file (hash, format, statistics) as ValueError
+        if vecnormalize.endswith(".json"):
+            return ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None, obs_rms_path=vecnormalize)
+        policy = ExpertPolicy.load(path, algo=algo, expected_sha256=sha256 or None)
+    except (ValueError, FileNotFoundError) as error:
+        raise ExpertError(str(error)) from error
     if vecnormalize:
         if not Path(vecnormalize).is_file():
             raise ExpertError(f"vecnormalize file '{vecnormalize}' not found: pass the .pkl written by "
@@ -136,16 +138,16 @@ def check_spaces(policy: Any, env_id: str, state_dim: int) -> None:
         env.close()
 
 
-class ExpertNode(Node):
-    """Acts on ``/sim/state`` and records ``n_episodes`` episodes; see the module docstring."""
+class ExpertNode(JobNode):
+    """Acts on ``sim/state`` and records ``n_episodes`` episodes; see the module docstring."""
 
-    def __init__(self, stop: StopFlag | None = None) -> None:
+    def __init__(self) -> None:
         super().__init__("expert")
-        self.stop = stop or StopFlag()
         self.params = declare_validated(
             self, PARAMS, read_only=("policy", "algo", "bag_path", "deterministic", "policy_sha256", "vecnormalize",
-                                     "seed", "reproducible"))
+                                     "seed", "reproducible", "executor"))
         p = self.params
+        self.executor_kind = p["executor"]
         import torch  # after the parameter checks: bad input fails without the slow import
 
         torch.set_num_threads(1)
@@ -156,7 +158,6 @@ class ExpertNode(Node):
         from feature4irl_ros.core.numpy_policy import compile_actor
 
         self.actor = compile_actor(self.policy, deterministic=bool(p["deterministic"]), seed=int(p["seed"]))
-        self._discrete = isinstance(self.policy.action_space, gym.spaces.Discrete)
         self.get_logger().info(f"acting with {'numpy ' + self.actor.kind if self.actor else 'SB3 predict'}, "
                                f"deterministic={p['deterministic']}")
 
@@ -167,7 +168,6 @@ class ExpertNode(Node):
         self.create_timer(0.1, self._check_finished)
 
         self.writer: Any = None
-        self.exit_code = 0
         self._last_key: tuple[int, int] | None = None
         self._answered: tuple[tuple[int, int] | None, bytes] = (None, b"")  # last (episode, step) and its Action
         self._recording: int | None = None  # episode being recorded
@@ -182,15 +182,12 @@ class ExpertNode(Node):
         self.actions_sent = 0
         self.states_recorded = 0
         self.actions_recorded = 0
-        self.get_logger().info(f"waiting for {STATE_TOPIC}; recording {p['n_episodes']} episodes to {p['bag_path']}")
+        self.get_logger().info(f"waiting for {self.state_sub.topic_name}; recording {p['n_episodes']} episodes "
+                               f"to {p['bag_path']}")
 
     # ------------------------------------------------------------------ acting and recording
     def on_state(self, raw: bytes) -> None:
-        try:
-            msg = decode_state_head(raw)
-        except WireError as error:
-            self.get_logger().warning(f"ignored malformed /sim/state message: {error}", throttle_duration_sec=1.0)
-            return
+        msg = deserialize_message(raw, EnvState)
         key = (msg.episode, msg.step)
         last = self._last_key
         if last is not None and key <= last:
@@ -202,13 +199,14 @@ class ExpertNode(Node):
         self._last_key = key
         if self._finishing_since is not None:
             return
-        now = msg.stamp_ns if self._reproducible else time.time_ns()
+        now = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec if self._reproducible \
+            else time.time_ns()
         if msg.step == 0 and self._recording is None:
             self._recording = msg.episode
             self._recorded.add(msg.episode)
         recording = self._recording == msg.episode
         if recording:
-            self._write(msg.episode, STATE_TOPIC, raw, now)
+            self._write(msg.episode, BAG_STATE, raw, now)
             self.states_recorded += 1
         elif msg.step > 0 and not self._recorded:
             self.get_logger().info(f"joined episode {msg.episode} at step {msg.step}: recording starts with the "
@@ -224,16 +222,18 @@ class ExpertNode(Node):
                     self._finishing_since = time.monotonic()
                     self._check_finished()
             return
-        observation = np.asarray(msg.observation, dtype=np.float64)[None, :]
+        observation = np.frombuffer(msg.observation, dtype=np.float64)[None, :]
         action = self.actor.act(observation) if self.actor is not None else self.policy.act(
             observation, deterministic=bool(self.params["deterministic"]))
-        data = [float(action[0])] if self._discrete else np.asarray(action[0], dtype=np.float64).ravel().tolist()
-        cdr = encode_action(stamp_ns=now, episode=msg.episode, step=msg.step, data=data)
+        data = np.asarray(action[0], dtype=np.float64).ravel()
+        answer = Action(episode=msg.episode, step=msg.step, data=array("d", data.tobytes()))
+        answer.header.stamp.sec, answer.header.stamp.nanosec = divmod(now, 1_000_000_000)
+        cdr = serialize_message(answer)  # published and recorded: the same bytes
         self.action_pub.publish(cdr)
         self._answered = (key, cdr)
         self.actions_sent += 1
         if recording:
-            self._write(msg.episode, ACTION_TOPIC, cdr, now)
+            self._write(msg.episode, BAG_ACTION, cdr, now)
             self.actions_recorded += 1
 
     def on_episode(self, raw: bytes) -> None:
@@ -241,9 +241,9 @@ class ExpertNode(Node):
         if msg.episode in self._recorded and msg.episode not in self._summaries and self.writer is not None:
             stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             if self._reproducible:  # may arrive before the episode's terminal state: written after it
-                self._pending_summary[msg.episode] = (EPISODE_TOPIC, bytes(raw), stamp)
+                self._pending_summary[msg.episode] = (BAG_EPISODE, bytes(raw), stamp)
             else:
-                self.writer.write_cdr(EPISODE_TOPIC, raw, time.time_ns())
+                self.writer.write_cdr(BAG_EPISODE, raw, time.time_ns())
             self._summaries.add(msg.episode)
             self._write_finished_episodes()
             self._check_finished()
@@ -269,14 +269,13 @@ class ExpertNode(Node):
             self.writer.write_many(messages + ([summary] if summary is not None else []))
             self.writer.flush()
 
-    def _accept_task(self, msg: StateHead) -> bool:
+    def _accept_task(self, msg: EnvState) -> bool:
         """First state: check the policy against the task, then create the bag. False = stop (exit 2)."""
         try:
             check_spaces(self.policy, msg.env_id, len(msg.observation))
         except ExpertError as error:
             self.get_logger().fatal(f"{error}; no bag was written")
-            self.exit_code = 2
-            self.stop.set()
+            self.finish(2)
             return False
         self.writer = self._open_bag(msg.env_id)
         return True
@@ -295,14 +294,14 @@ class ExpertNode(Node):
             "deterministic": json.dumps(bool(p["deterministic"])), "seed": str(p["seed"]),
             "reproducible": json.dumps(self._reproducible),
         })
-        writer.add_topic(STATE_TOPIC, "EnvState")
-        writer.add_topic(ACTION_TOPIC, "Action")
-        writer.add_topic(EPISODE_TOPIC, "EpisodeSummary")
+        writer.add_topic(BAG_STATE, "EnvState")
+        writer.add_topic(BAG_ACTION, "Action")
+        writer.add_topic(BAG_EPISODE, "EpisodeSummary")
         self.get_logger().info(f"recording {env_id} to {p['bag_path']}")
         return writer
 
     def _check_finished(self) -> None:
-        if self._finishing_since is None or self.stop.requested:
+        if self._finishing_since is None or self.finished.done():
             return
         missing = [e for e in self._complete if e not in self._summaries]
         if missing and time.monotonic() - self._finishing_since < SUMMARY_GRACE_S:
@@ -310,7 +309,7 @@ class ExpertNode(Node):
         if missing:
             self.get_logger().warning(f"no EpisodeSummary for episodes {missing} within {SUMMARY_GRACE_S} s; "
                                       "finalising the bag without them")
-        self.stop.set()
+        self.finish()
 
     def close(self) -> None:
         """Finalises the bag (idempotent) and logs the totals."""
@@ -326,25 +325,4 @@ class ExpertNode(Node):
 
 def main(args: list[str] | None = None) -> None:
     """``expert --ros-args -p policy:=policy.zip -p bag_path:=bags/new -p n_episodes:=10``."""
-    rclpy.init(args=args)
-    stop = StopFlag()
-    stop.install()
-    node: ExpertNode | None = None
-    exit_code = 0
-    try:
-        node = ExpertNode(stop)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        spin_lockstep(node, executor, [(node.state_sub, node.on_state), (node.episode_sub, node.on_episode)], stop)
-        exit_code = node.exit_code
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, FileNotFoundError) as error:
-        (node.get_logger() if node else rclpy.logging.get_logger("expert")).fatal(str(error))
-        exit_code = 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    raise SystemExit(exit_code)
+    run_node(ExpertNode, args, "expert")

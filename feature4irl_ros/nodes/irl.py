@@ -1,32 +1,41 @@
 """IRL node: waits for a FeatureSet, runs MaxEnt IRL on the expert bags, publishes reward weights.
 
-Subscribes ``/irl/feature_set`` (latched) unless ``feature_set_json`` names a file; publishes
-``/irl/reward_weights`` (latched, after every epoch) and ``/irl/status``. Training runs in a worker
-thread so the node keeps answering parameter and graph queries; a restart with the same
-``run_dir`` resumes from the last complete epoch. Ctrl-C/SIGTERM stops at the next environment
-step; completed epochs are already checkpointed.
+Subscribes ``irl/feature_set`` (latched) unless ``feature_set_json`` names a file; publishes
+``irl/reward_weights`` (latched, after every epoch) and ``irl/status`` (``expert_return_mean``: the
+demonstrations' mean true return, NaN for bags without rewards). Training runs in a worker thread
+so the node keeps answering parameter and graph queries; a restart with the same ``run_dir``
+resumes from the last complete epoch. Ctrl-C/SIGTERM stops at the next environment step; completed
+epochs are already checkpointed.
 """
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from pathlib import Path
 from typing import Any
 
-import rclpy
+import numpy as np
 from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from feature4irl_msgs.msg import IrlStatus, RewardWeights
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from feature4irl_ros.nodes.params import ParamSpec, declare_validated
-from feature4irl_ros.nodes.qos import LATCHED_QOS, STATUS_QOS
+from feature4irl_ros.errors import InputError, MissingFileError
+from feature4irl_ros.nodes.params import ParameterError, ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import (
+    FEATURE_SET_TOPIC,
+    LATCHED_QOS,
+    REWARD_WEIGHTS_TOPIC,
+    STATUS_QOS,
+    STATUS_TOPIC,
+)
+from feature4irl_ros.nodes.runner import JobNode, run_node
 
 PARAMS = (
-    ParamSpec("bags", [""], "expert bag folders or .mcap files (required)"),
+    ParamSpec("bags", Parameter.Type.STRING_ARRAY, "expert bag folders or .mcap files (required)"),
     ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state)"),
-    ParamSpec("feature_set_json", "", "read the FeatureSet from this file instead of /irl/feature_set"),
+    ParamSpec("feature_set_json", "", "read the FeatureSet from this file instead of irl/feature_set"),
     ParamSpec("env_id", "", "gymnasium id ('' = the FeatureSet's env id)"),
     ParamSpec("seed", 0, "run seed (θ init, policy, envs)", minimum=0),
     ParamSpec("epochs", 0, "IRL epochs (0 = task table)", minimum=0),
@@ -52,42 +61,46 @@ PARAMS = (
 )
 
 
-class IrlNode(Node):
+class IrlNodeError(InputError):
+    """The FeatureSet cannot be trained on as given; the message names the fix."""
+
+
+class IrlNode(JobNode):
     """Glue between the graph and :class:`feature4irl_ros.core.maxent.MaxEntIRL`."""
 
     def __init__(self) -> None:
         super().__init__("irl")
         self.params = declare_validated(self, PARAMS, read_only=("bags", "run_dir", "seed", "env_id",
                                                                  "feature_set_json", "state_topic"))
-        self.weights_pub = self.create_publisher(RewardWeights, "/irl/reward_weights", LATCHED_QOS)
-        self.status_pub = self.create_publisher(IrlStatus, "/irl/status", STATUS_QOS)
+        self.weights_pub = self.create_publisher(RewardWeights, REWARD_WEIGHTS_TOPIC, LATCHED_QOS)
+        self.status_pub = self.create_publisher(IrlStatus, STATUS_TOPIC, STATUS_QOS)
         self.stop = threading.Event()
-        self.done = threading.Event()
-        self.failed: str | None = None
         self._worker: threading.Thread | None = None
         self._feature_set: Any = None
         self._started = time.perf_counter()
         self._env_id = ""
         self._epochs = 0
-        bags = [b for b in self.params["bags"] if b]
+        self._expert_return = math.nan
+        bags = list(self.params["bags"])
         if not bags:
-            raise ValueError("parameter 'bags' is empty: pass the expert bag(s), "
-                             "e.g. --ros-args -p bags:=\"['bags/CartPole-v1']\"")
+            raise ParameterError("parameter 'bags' is empty: pass the expert bag(s), "
+                                 "e.g. --ros-args -p bags:=\"['bags/CartPole-v1']\"")
         for bag in bags:
             if not Path(bag).exists():
-                raise FileNotFoundError(f"bag '{bag}' not found: record one with the expert node or pass an "
-                                        "existing bag folder/.mcap in 'bags'")
+                raise MissingFileError(f"bag '{bag}' not found: record one with the expert node or pass an "
+                                       "existing bag folder/.mcap in 'bags'")
         self._bags = bags
         if self.params["feature_set_json"]:
             from feature4irl_ros.core.feature_set import FeatureSet
 
             path = Path(self.params["feature_set_json"])
             if not path.is_file():
-                raise FileNotFoundError(f"feature_set_json '{path}' not found: run the selector first")
+                raise MissingFileError(f"feature_set_json '{path}' not found: run the selector first")
             self._start(FeatureSet.from_json(path.read_text()))
         else:
-            self.create_subscription(FeatureSetMsg, "/irl/feature_set", self._on_feature_set, LATCHED_QOS)
-            self.get_logger().info("waiting for a FeatureSet on /irl/feature_set")
+            topic = self.create_subscription(FeatureSetMsg, FEATURE_SET_TOPIC, self._on_feature_set,
+                                             LATCHED_QOS).topic_name
+            self.get_logger().info(f"waiting for a FeatureSet on {topic}")
             self._publish_status("waiting_for_features", 0)
 
     def _on_feature_set(self, msg: FeatureSetMsg) -> None:
@@ -100,17 +113,16 @@ class IrlNode(Node):
             return
         try:
             self._start(feature_set_from_msg(msg))
-        except ValueError as error:
+        except InputError as error:
             self.get_logger().error(f"FeatureSet {msg.id} rejected: {error}")
 
     def _start(self, feature_set: Any) -> None:
         self._feature_set = feature_set
         self._env_id = self.params["env_id"] or feature_set.env_id
         if not self._env_id:
-            raise ValueError("the FeatureSet carries no env id: set parameter env_id to the gymnasium id")
+            raise IrlNodeError("the FeatureSet carries no env id: set parameter env_id to the gymnasium id")
         self.get_logger().info(f"FeatureSet {feature_set.id}: {', '.join(feature_set.names)}")
-        self._worker = threading.Thread(target=self._train, name="irl-train", daemon=True)
-        self._worker.start()
+        self._worker = self.start_worker(self._train, "irl-train")
 
     def _irl(self) -> Any:
         from feature4irl_ros.bags.reader import read_demonstrations
@@ -120,6 +132,9 @@ class IrlNode(Node):
         p = self.params
         self._publish_status("loading", 0)
         demos = read_demonstrations(self._bags, state_topic=p["state_topic"] or None)
+        returns = demos.true_returns()
+        if np.isfinite(returns).any():
+            self._expert_return = float(np.nanmean(returns))
         irl_overrides: dict[str, Any] = {"num_rollouts": p["num_rollouts"]}
         for name in ("epochs", "learning_rate", "learning_decay", "stop_rel_gap", "max_wall_s", "feature_scaling",
                      "feature_gamma", "theta_init"):
@@ -137,21 +152,21 @@ class IrlNode(Node):
                          stop=self.stop)
 
     def _train(self) -> None:
+        """Worker: an exception ends the node with it (after a "failed" status on the graph)."""
         try:
             irl = self._irl()
             resume = bool(self.params["resume"]) and irl.run_dir is not None and irl.run_dir.latest_epoch() is not None
             if resume:
                 self.get_logger().info(f"resuming {irl.run_dir.path} from epoch {irl.run_dir.latest_epoch()}")
             result = irl.run(resume=resume)
-            phase = "stopped" if result.stopped else "done"
-            self._publish_status(phase, len(result.history))
-            self.get_logger().info(f"IRL {phase} after {len(result.history)} epoch(s) in {result.wall_s:.1f} s")
-        except Exception as error:  # reported on the graph and in the log; the node's exit code says it
-            self.failed = f"{type(error).__name__}: {error}"
-            self.get_logger().error(f"IRL failed: {self.failed}")
+        except BaseException:
             self._publish_status("failed", 0)
-        finally:
-            self.done.set()
+            raise
+        phase = "stopped" if result.stopped else "done"
+        self._publish_status(phase, len(result.history))
+        self.get_logger().info(f"IRL {phase} after {len(result.history)} epoch(s) in {result.wall_s:.1f} s")
+        if self.params["exit_when_done"]:
+            self.finish()
 
     def _on_epoch(self, stats: Any) -> None:
         msg = RewardWeights()
@@ -164,13 +179,16 @@ class IrlNode(Node):
         msg.learning_rate = float(stats.learning_rate)
         msg.gap_norm = float(stats.gap_norm)
         msg.reward_scale = float(stats.reward_scale)
-        self.weights_pub.publish(msg)
+        if self.context.ok():  # a signal shut the context down: the epoch is checkpointed all the same
+            self.weights_pub.publish(msg)
         self.get_logger().info(
             f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, gap {stats.gap_norm:.3f}, θ = "
             + ", ".join(f"{n}={w:+.3f}" for n, w in zip(stats.feature_names, stats.theta, strict=True)))
         self._publish_status("epoch_done", int(stats.epoch), stats)
 
     def _publish_status(self, phase: str, epoch: int, stats: Any = None) -> None:
+        if not self.context.ok():
+            return
         nan = float("nan")
         msg = IrlStatus()
         msg.header.stamp = self.get_clock().now().to_msg()
@@ -185,31 +203,16 @@ class IrlNode(Node):
         msg.learned_return_mean = float(stats.learned_return_mean) if stats is not None else nan
         msg.gap_norm = float(stats.gap_norm) if stats is not None else nan
         msg.wasserstein = float(stats.wasserstein) if stats is not None else nan
-        msg.expert_return_mean = nan
+        msg.expert_return_mean = self._expert_return
         self.status_pub.publish(msg)
 
 
+    def close(self) -> None:
+        """Stops training at the next environment step; completed epochs are checkpointed already."""
+        self.stop.set()
+        if self._worker is not None:
+            self._worker.join(timeout=60)
+
+
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node: IrlNode | None = None
-    exit_code = 0
-    try:
-        node = IrlNode()
-        while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.2)
-            if node.done.is_set() and (node.failed or node.params["exit_when_done"]):
-                exit_code = 1 if node.failed else 0
-                break
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, FileNotFoundError) as error:
-        (node.get_logger() if node else rclpy.logging.get_logger("irl")).fatal(str(error))
-        exit_code = 2
-    finally:
-        if node is not None:
-            node.stop.set()
-            if node._worker is not None:
-                node._worker.join(timeout=60)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    raise SystemExit(exit_code)
+    run_node(IrlNode, args, "irl")

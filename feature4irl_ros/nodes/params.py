@@ -1,7 +1,8 @@
 """Typed ``declare_parameter`` with descriptors, validated at start-up and on every set.
 
-(Lead's note to helper NODES: the selector/irl nodes import ``ParamSpec`` and ``declare_validated``;
-keep these names and semantics; extend freely.)
+A :class:`ParamSpec`'s default gives the parameter's type; a string array has no default value to
+infer it from (``[]`` would read as a byte array), so it is declared by type,
+``Parameter.Type.STRING_ARRAY``, and reads as ``[]`` until it is set.
 """
 
 from __future__ import annotations
@@ -35,6 +36,11 @@ class ParamSpec:
     # Extra rule: returns the reason a value is invalid (naming the fix), or None.
     validator: Callable[[Any], str | None] | None = None
 
+    @property
+    def kind(self) -> str:
+        """The type as a user passes it: str, int, float, bool or 'list of str'."""
+        return "list of str" if self.default is Parameter.Type.STRING_ARRAY else type(self.default).__name__
+
     def check(self, value: Any) -> str | None:
         """Reason the value is invalid, or None."""
         if self.validator is not None:
@@ -52,6 +58,12 @@ class ParamSpec:
             if value != value:  # NaN
                 return f"'{self.name}' must be a number, got NaN"
         return None
+
+    @property
+    def example(self) -> str:
+        if self.default is Parameter.Type.STRING_ARRAY:
+            return "\"['a', 'b']\""
+        return self.default if isinstance(self.default, str) else repr(self.default)
 
     def descriptor(self, read_only: bool) -> ParameterDescriptor:
         descriptor = ParameterDescriptor(description=self.description, read_only=read_only)
@@ -80,10 +92,10 @@ def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequ
         try:
             value = node.declare_parameter(spec.name, spec.default, spec.descriptor(spec.name in read_only)).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
-            kind = type(spec.default).__name__
-            example = f"{spec.default!r}" if not isinstance(spec.default, str) else spec.default
-            raise ParameterError(f"invalid parameter '{spec.name}': {error}. It is a {kind} ({spec.description}); "
-                                 f"pass it like -p {spec.name}:={example}") from error
+            raise ParameterError(f"invalid parameter '{spec.name}': {error}. It is a {spec.kind} ({spec.description}); "
+                                 f"pass it like -p {spec.name}:={spec.example}") from error
+        if value is None:  # a string array declared by type and not set
+            value = []
         problem = spec.check(value)
         if problem:
             raise ParameterError(f"invalid parameter {problem} ({spec.description})")
@@ -105,3 +117,9 @@ def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequ
 
     node.add_on_set_parameters_callback(on_set)
     return values
+
+
+# The lockstep nodes' executor (read-only): benchmarks/bench_graph.py times both; docs/graph.md has the figures.
+EXECUTOR_PARAM = ParamSpec("executor", "events", "rclpy executor that spins the node: events "
+                           "(rclpy.experimental.EventsExecutor) or single (SingleThreadedExecutor)",
+                           choices=("events", "single"))

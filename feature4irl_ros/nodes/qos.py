@@ -1,12 +1,16 @@
-"""QoS profiles of every topic of the graph, chosen on purpose.
+"""Topic names and QoS profiles of every topic of the graph, chosen on purpose.
 
-(Lead's note to helper NODES: the selector/irl nodes and the pipeline import these names —
-STATE_QOS, ACTION_QOS, EPISODE_QOS, LATCHED_QOS, STATUS_QOS. Keep them; extend freely.)
+The names are relative: in the root namespace they resolve to ``/sim/state``, ``/irl/feature_set``,
+...; under ``--ros-args -r __ns:=/robot1`` to ``/robot1/sim/state``, ... so graphs can run side by
+side. Bags keep the root-namespace names (the layout of :mod:`feature4irl_ros.bags`).
 """
 
 from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "sim/state", "sim/action", "demo/episode"
+FEATURE_SET_TOPIC, REWARD_WEIGHTS_TOPIC, STATUS_TOPIC = "irl/feature_set", "irl/reward_weights", "irl/status"
 
 # /sim/state and /sim/action run in lockstep: a lost message would stall or skip a step, so RELIABLE;
 # VOLATILE because a late joiner must not act on an old state; depth 100 absorbs bursts of recording.

@@ -1,10 +1,11 @@
 """Selector node: demonstrations in, the chosen reward features out.
 
 Reads one or more bags (``bags``) — or, with ``live:=true``, collects ``live_episodes`` complete
-episodes from ``/sim/state`` — runs the automated selection (:mod:`feature4irl_ros.core.selection`)
-and publishes the FeatureSet on ``/irl/feature_set`` (latched: RELIABLE + TRANSIENT_LOCAL, depth 1,
+episodes from ``sim/state`` — runs the automated selection (:mod:`feature4irl_ros.core.selection`)
+and publishes the FeatureSet on ``irl/feature_set`` (latched: RELIABLE + TRANSIENT_LOCAL, depth 1,
 so a subscriber that starts later still gets it). Also writes it to ``output_json`` and logs the
-ranking. The node keeps spinning after publishing so late subscribers are served.
+ranking. The selection runs in a worker thread, so the node answers parameter and graph queries
+meanwhile; it keeps spinning after publishing so late subscribers are served.
 """
 
 from __future__ import annotations
@@ -13,22 +14,22 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import rclpy
 from feature4irl_msgs.msg import EnvState
 from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
-from rclpy.executors import ExternalShutdownException
-from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from feature4irl_ros.nodes.params import ParamSpec, declare_validated
-from feature4irl_ros.nodes.qos import LATCHED_QOS, STATE_QOS
+from feature4irl_ros.nodes.params import ParameterError, ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import FEATURE_SET_TOPIC, LATCHED_QOS, STATE_QOS, STATE_TOPIC
+from feature4irl_ros.nodes.runner import JobNode, run_node
 
 PARAMS = (
-    ParamSpec("bags", [""], "demonstration bag folders or .mcap files (ignored with live:=true)"),
+    ParamSpec("bags", Parameter.Type.STRING_ARRAY, "demonstration bag folders or .mcap files (ignored with "
+              "live:=true)"),
     ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state); a foreign bag's JointState/"
               "Float64MultiArray/Odometry topic works too"),
     ParamSpec("episode_topic", "", "foreign bags: topic whose messages mark episode starts"),
     ParamSpec("gap_s", 0.0, "foreign bags: split episodes at time gaps longer than this (0 = off)", minimum=0.0),
-    ParamSpec("live", False, "collect episodes from /sim/state instead of reading bags"),
+    ParamSpec("live", False, "collect episodes from sim/state instead of reading bags"),
     ParamSpec("live_episodes", 20, "complete episodes to collect in live mode", minimum=3),
     ParamSpec("env_id", "", "task label stored in the FeatureSet ('' = from the bag)"),
     ParamSpec("k", 0, "number of features to select (0 = automatic, by k_rule)", minimum=0),
@@ -42,37 +43,42 @@ PARAMS = (
 )
 
 
-class SelectorNode(Node):
-    """Runs the selection once and serves the result on a latched topic."""
+class SelectorNode(JobNode):
+    """Runs the selection once (in a worker) and serves the result on a latched topic."""
 
     def __init__(self) -> None:
         super().__init__("selector")
         self.params = declare_validated(self, PARAMS, read_only=("bags", "live", "state_topic"))
-        self.publisher = self.create_publisher(FeatureSetMsg, "/irl/feature_set", LATCHED_QOS)
+        self.publisher = self.create_publisher(FeatureSetMsg, FEATURE_SET_TOPIC, LATCHED_QOS)
         self.feature_set: Any = None
         self._live: dict[int, list[Any]] = {}
         self._complete: list[int] = []
+        self._selecting = False
         if self.params["live"]:
-            self.create_subscription(EnvState, "/sim/state", self._on_state, STATE_QOS)
-            self.get_logger().info(f"collecting {self.params['live_episodes']} episodes from /sim/state")
-        else:
-            bags = [b for b in self.params["bags"] if b]
-            if not bags:
-                raise ValueError("parameter 'bags' is empty: pass bag folders, e.g. "
+            topic = self.create_subscription(EnvState, STATE_TOPIC, self._on_state, STATE_QOS).topic_name
+            self.get_logger().info(f"collecting {self.params['live_episodes']} episodes from {topic}")
+        elif not self.params["bags"]:
+            raise ParameterError("parameter 'bags' is empty: pass bag folders, e.g. "
                                  "--ros-args -p bags:=\"['bags/CartPole-v1']\", or use -p live:=true")
-            from feature4irl_ros.bags.reader import read_demonstrations
+        else:
+            self._selecting = True
+            self.start_worker(lambda: self._select(self._read_bags()), "selection")
 
-            kwargs: dict[str, Any] = {"state_topic": self.params["state_topic"] or None}
-            if self.params["episode_topic"]:
-                kwargs["episode_topic"] = self.params["episode_topic"]
-            if self.params["gap_s"]:
-                kwargs["gap_s"] = self.params["gap_s"]
-            demos = read_demonstrations(bags, **kwargs)
-            self.get_logger().info(f"read {len(demos)} episodes, {demos.total_states} states from {', '.join(bags)}")
-            self._select(demos)
+    def _read_bags(self) -> Any:
+        from feature4irl_ros.bags.reader import read_demonstrations
+
+        bags = list(self.params["bags"])
+        kwargs: dict[str, Any] = {"state_topic": self.params["state_topic"] or None}
+        if self.params["episode_topic"]:
+            kwargs["episode_topic"] = self.params["episode_topic"]
+        if self.params["gap_s"]:
+            kwargs["gap_s"] = self.params["gap_s"]
+        demos = read_demonstrations(bags, **kwargs)
+        self.get_logger().info(f"read {len(demos)} episodes, {demos.total_states} states from {', '.join(bags)}")
+        return demos
 
     def _on_state(self, msg: EnvState) -> None:
-        if self.feature_set is not None:
+        if self._selecting:
             return
         self._live.setdefault(msg.episode, []).append(msg)
         if (msg.terminated or msg.truncated) and msg.episode not in self._complete:
@@ -80,7 +86,9 @@ class SelectorNode(Node):
             self.get_logger().info(f"episode {msg.episode} complete ({len(self._complete)}/"
                                    f"{self.params['live_episodes']})")
             if len(self._complete) >= self.params["live_episodes"]:
-                self._select(self._live_demos())
+                self._selecting = True
+                demos = self._live_demos()
+                self.start_worker(lambda: self._select(demos), "selection")
 
     def _live_demos(self) -> Any:
         from feature4irl_ros.core.demos import Demonstrations, Episode
@@ -101,6 +109,7 @@ class SelectorNode(Node):
         from feature4irl_ros.core.selection import select_features
         from feature4irl_ros.msgs.conversions import feature_set_to_msg
 
+        self.get_logger().info(f"selecting features on {len(demos)} episodes")
         p = self.params
         feature_set = select_features(demos, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
                                       include_constant=p["include_constant"], bandwidth=p["bandwidth"] or None,
@@ -123,19 +132,4 @@ class SelectorNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node: SelectorNode | None = None
-    exit_code = 0
-    try:
-        node = SelectorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, FileNotFoundError) as error:
-        (node.get_logger() if node else rclpy.logging.get_logger("selector")).fatal(str(error))
-        exit_code = 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    raise SystemExit(exit_code)
+    run_node(SelectorNode, args, "selector")

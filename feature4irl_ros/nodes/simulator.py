@@ -1,18 +1,18 @@
-"""Simulator node: one gymnasium environment stepped in lockstep with ``/sim/action``.
+"""Simulator node: one gymnasium environment stepped in lockstep with ``sim/action``.
 
-Publishes ``/sim/state`` (EnvState) after every reset and every step; each Action whose
+Publishes ``sim/state`` (EnvState) after every reset and every step; each Action whose
 (episode, step) names the current state advances the environment by exactly one step; a repeated
 answer to an already applied state is ignored, any other Action is rejected with a warning (stale),
 so no step is dropped or repeated. Episode
 ``i`` is reset with seed ``seed + i``, the convention of ``core.experts.rollout_demonstrations``, so a
 deterministic policy driven over DDS reproduces the in-process rollout exactly. At each episode end
-an EpisodeSummary goes to ``/demo/episode``.
+an EpisodeSummary goes to ``demo/episode``.
 
 Start-up handshake: a VOLATILE state published before a subscriber has matched is lost, so while no
 Action has answered the current state for ``republish_period_s`` the simulator publishes it again
 (subscribers dedupe by (episode, step)). The same rule recovers from a driver that restarts.
 
-Learned reward: the latest ``/irl/feature_set`` and ``/irl/reward_weights`` (both latched) give
+Learned reward: the latest ``irl/feature_set`` and ``irl/reward_weights`` (both latched) give
 ``learned_reward = theta . phi(s)`` in every EnvState (NaN until both are known and agree).
 """
 
@@ -20,24 +20,30 @@ from __future__ import annotations
 
 import math
 import time
+from array import array
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import rclpy
 from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary, RewardWeights
 from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from numpy.typing import NDArray
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.node import Node
 
-from feature4irl_ros.bags.cdr import encode_env_state
 from feature4irl_ros.core.tasks import make_env
 from feature4irl_ros.errors import InputError
-from feature4irl_ros.nodes.params import ParamSpec, declare_validated
-from feature4irl_ros.nodes.qos import ACTION_QOS, EPISODE_QOS, LATCHED_QOS, STATE_QOS
-from feature4irl_ros.nodes.spin import StopFlag, spin_lockstep
-from feature4irl_ros.nodes.wire import ActionHead, WireError, decode_action_head
+from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
+from feature4irl_ros.nodes.qos import (
+    ACTION_QOS,
+    ACTION_TOPIC,
+    EPISODE_QOS,
+    EPISODE_TOPIC,
+    FEATURE_SET_TOPIC,
+    LATCHED_QOS,
+    REWARD_WEIGHTS_TOPIC,
+    STATE_QOS,
+    STATE_TOPIC,
+)
+from feature4irl_ros.nodes.runner import JobNode, run_node
 
 
 class SimulatorError(InputError):
@@ -58,11 +64,12 @@ PARAMS = (
               "recorded with it are reproducible byte for byte)", choices=("ros", "simulated")),
     ParamSpec("real_time_rate", 0.0, "at most this many steps per second, for watching (0 = as fast as the "
               "lockstep allows)", minimum=0.0),
-    ParamSpec("wait_for_subscribers", 0, "send the first state only once this many subscriptions of /sim/state "
+    ParamSpec("wait_for_subscribers", 0, "send the first state only once this many subscriptions of sim/state "
               "are matched (e.g. 2: the expert and a monitor that must see every state); 0 = do not wait",
               minimum=0),
     ParamSpec("republish_period_s", 0.25, "re-send the current state when no action answered it for this long "
               "(start-up handshake)", minimum=0.01, maximum=60.0),
+    EXECUTOR_PARAM,
 )
 
 
@@ -77,31 +84,29 @@ def env_time_step_s(env: gym.Env) -> float:
     return 1.0 / float(fps) if isinstance(fps, (int, float)) and fps > 0 else 0.01
 
 
-class SimulatorNode(Node):
+class SimulatorNode(JobNode):
     """Steps ``env_id`` once per matching Action; see the module docstring for the protocol."""
 
-    def __init__(self, stop: StopFlag | None = None) -> None:
+    def __init__(self) -> None:
         super().__init__("simulator")
-        self.stop = stop or StopFlag()
-        self.params = declare_validated(self, PARAMS, read_only=("env_id", "seed", "stamp_clock"))
+        self.params = declare_validated(self, PARAMS, read_only=("env_id", "seed", "stamp_clock", "executor"))
+        self.executor_kind = self.params["executor"]
         self.env_id: str = self.params["env_id"]
         self.env = _make_env(self.env_id)
         space = self.env.observation_space
         self.state_dim = int(np.prod(space.shape))  # type: ignore[arg-type]
         self.step_ns = round(env_time_step_s(self.env) * 1e9)
         self._simulated_clock = self.params["stamp_clock"] == "simulated"
-        self._env_bytes = self.env_id.encode()
-        self.state_pub = self.create_publisher(EnvState, "/sim/state", STATE_QOS)
-        self.episode_pub = self.create_publisher(EpisodeSummary, "/demo/episode", EPISODE_QOS)
-        # raw: the loop reads episode/step/data from the bytes (nodes.wire), no message object per step
-        self.action_sub = self.create_subscription(Action, "/sim/action", self.on_action, ACTION_QOS, raw=True)
-        self.create_subscription(FeatureSetMsg, "/irl/feature_set", self.on_feature_set, LATCHED_QOS)
-        self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_reward_weights, LATCHED_QOS)
+        self.state_pub = self.create_publisher(EnvState, STATE_TOPIC, STATE_QOS)
+        self.episode_pub = self.create_publisher(EpisodeSummary, EPISODE_TOPIC, EPISODE_QOS)
+        self.create_subscription(Action, ACTION_TOPIC, self.on_action, ACTION_QOS)
+        self.create_subscription(FeatureSetMsg, FEATURE_SET_TOPIC, self.on_feature_set, LATCHED_QOS)
+        self.create_subscription(RewardWeights, REWARD_WEIGHTS_TOPIC, self.on_reward_weights, LATCHED_QOS)
         self.create_timer(0.05, self._on_timer)
 
         self.feature_set: Any = None
         self._reward_features: Any = None  # the FeatureSet, or it plus the constant "1"
-        self._feature_set_id = b""
+        self._feature_set_id = ""
         self._theta: NDArray[np.float64] | None = None
         self._pending_weights: RewardWeights | None = None
 
@@ -113,7 +118,6 @@ class SimulatorNode(Node):
         self.duplicate_actions = 0
         self._last_applied: tuple[int, int] | None = None
         self.done = False
-        self._next_step_at = 0.0
         self._waiting_for = int(self.params["wait_for_subscribers"])
         self._reset()
         self.get_logger().info(
@@ -135,24 +139,20 @@ class SimulatorNode(Node):
         learned = self._learned_reward(observation)
         if self.step > 0:
             self.learned_return += learned
-        self._last_state = encode_env_state(
-            stamp_ns=self._stamp_ns(), env_id=self._env_bytes, episode=self.episode,
-            step=self.step, observation=observation.tolist(), action=action, reward=float(reward),
-            reset_seed=self.reset_seed, terminated=terminated, truncated=truncated, learned_reward=learned,
-            feature_set_id=self._feature_set_id if self._theta is not None else b"",
-        )
+        state = EnvState(env_id=self.env_id, episode=self.episode, step=self.step,
+                         observation=array("d", observation.tobytes()), action=array("d", action),
+                         reward=float(reward), learned_reward=learned, reset_seed=self.reset_seed,
+                         feature_set_id=self._feature_set_id if self._theta is not None else "",
+                         terminated=terminated, truncated=truncated)
+        state.header.stamp.sec, state.header.stamp.nanosec = divmod(self._stamp_ns(), 1_000_000_000)
+        self._last_state = state
         self._published_at = time.monotonic()
         if not self._waiting_for:  # before the start, the timer sends the held first state
             self.state_pub.publish(self._last_state)
 
-    def on_action(self, raw: bytes) -> None:
-        """Applies the Action (CDR bytes) if it answers the current state; one action, one step."""
+    def on_action(self, msg: Action) -> None:
+        """Applies the Action if it answers the current state; one action, one step."""
         if self._waiting_for:  # no state was sent yet, so nothing can be answered
-            return
-        try:
-            msg = decode_action_head(raw)
-        except WireError as error:
-            self.get_logger().warning(f"ignored malformed /sim/action message: {error}", throttle_duration_sec=1.0)
             return
         if self.done:
             self._reject(msg, "max_episodes reached; the simulator is shutting down")
@@ -163,7 +163,7 @@ class SimulatorNode(Node):
             return
         if msg.episode != self.episode or msg.step != self.step:
             self._reject(msg, f"the current state is episode {self.episode} step {self.step}: an Action must "
-                         "answer the latest /sim/state")
+                         f"answer the latest {self.state_pub.topic_name}")
             return
         try:
             action, recorded = self._to_env_action(msg.data)
@@ -186,7 +186,7 @@ class SimulatorNode(Node):
             return (self.total_steps + self.episode) * self.step_ns
         return int(self.get_clock().now().nanoseconds)
 
-    def _reject(self, msg: ActionHead, why: str) -> None:
+    def _reject(self, msg: Action, why: str) -> None:
         self.rejected_actions += 1
         self.get_logger().warning(f"rejected action for episode {msg.episode} step {msg.step}: {why}",
                                   throttle_duration_sec=1.0)
@@ -211,12 +211,10 @@ class SimulatorNode(Node):
 
     def _throttle(self) -> None:
         rate = float(self.params["real_time_rate"])
-        if rate <= 0:
-            return
-        now = time.monotonic()
-        if now < self._next_step_at:
-            time.sleep(self._next_step_at - now)
-        self._next_step_at = max(now, self._next_step_at) + 1.0 / rate
+        # From the last publish (its stamp), not from a schedule: a late step never makes the next one early.
+        delay = self._published_at + 1.0 / rate - time.monotonic() if rate > 0 else 0.0
+        if delay > 0:
+            time.sleep(delay)
 
     def _end_episode(self, terminated: bool, truncated: bool) -> None:
         summary = EpisodeSummary()
@@ -236,7 +234,7 @@ class SimulatorNode(Node):
         if limit and self.finished_episodes >= limit:
             self.done = True
             self.get_logger().info(f"max_episodes={limit} reached")
-            self.stop.set()
+            self.finish()
             return
         self.episode += 1
         self._reset()
@@ -280,14 +278,14 @@ class SimulatorNode(Node):
                 "run the selector on demonstrations of this task")
             return
         self.feature_set = feature_set
-        self._feature_set_id = feature_set.id.encode()
+        self._feature_set_id = feature_set.id
         self._theta = None
         self.get_logger().info(f"FeatureSet {feature_set.id}: {', '.join(feature_set.names)}")
         if self._pending_weights is not None:
             self.on_reward_weights(self._pending_weights)
 
     def on_reward_weights(self, msg: RewardWeights) -> None:
-        if self.feature_set is None or msg.feature_set_id != self._feature_set_id.decode():
+        if self.feature_set is None or msg.feature_set_id != self._feature_set_id:
             self._pending_weights = msg  # applied when its FeatureSet arrives
             self.get_logger().info(f"RewardWeights of epoch {msg.epoch} wait for FeatureSet {msg.feature_set_id}")
             return
@@ -308,12 +306,13 @@ class SimulatorNode(Node):
         self.get_logger().info(f"learned reward from epoch {msg.epoch}: "
                                + ", ".join(f"{n}={w:+.4g}" for n, w in zip(names, self._theta, strict=True)))
 
-    def finish(self, timeout_s: float = 5.0) -> None:
+    def close(self, timeout_s: float = 5.0) -> None:
         """Waits until subscribers acknowledged everything published (RELIABLE), then logs the totals."""
         from rclpy.duration import Duration
 
-        for publisher in (self.state_pub, self.episode_pub):
-            publisher.wait_for_all_acked(Duration(seconds=timeout_s))
+        if self.context.ok():  # after a signal the context is shut down: nothing more can be delivered
+            for publisher in (self.state_pub, self.episode_pub):
+                publisher.wait_for_all_acked(Duration(seconds=timeout_s))
         self.get_logger().info(f"simulated {self.total_steps} steps, {self.finished_episodes} finished episodes, "
                                f"{self.rejected_actions} rejected actions, {self.duplicate_actions} repeated "
                                "answers ignored")
@@ -336,25 +335,4 @@ def _make_env(env_id: str) -> gym.Env:
 
 def main(args: list[str] | None = None) -> None:
     """``simulator --ros-args -p env_id:=CartPole-v1 -p seed:=0``; Ctrl-C/SIGTERM -> exit 0."""
-    rclpy.init(args=args)
-    stop = StopFlag()
-    stop.install()
-    node: SimulatorNode | None = None
-    exit_code = 0
-    try:
-        node = SimulatorNode(stop)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        spin_lockstep(node, executor, [(node.action_sub, node.on_action)], stop)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as error:
-        (node.get_logger() if node else rclpy.logging.get_logger("simulator")).fatal(str(error))
-        exit_code = 2
-    finally:
-        if node is not None:
-            if rclpy.ok():
-                node.finish()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    raise SystemExit(exit_code)
+    run_node(SimulatorNode, args, "simulator")

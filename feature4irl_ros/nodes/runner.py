@@ -1,0 +1,88 @@
+"""The ``main()`` of every node: Jazzy's init / spin / shutdown pattern around one :class:`JobNode`.
+
+Signals are rclpy's own (``rclpy.init()`` installs its SIGINT and SIGTERM handlers): a signal shuts
+the context down between two callbacks, the spin ends with ``ExternalShutdownException`` and
+:meth:`JobNode.close` finalises (bag, checkpoints) before the process exits 0.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import NoReturn
+
+import rclpy
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.task import Future
+
+from feature4irl_ros.errors import InputError
+
+# rclpy 7.1.6's EventsExecutor never returns from a spin without a timeout (not even for a done
+# future or a signal): the loop below spins in bounded slices.
+_SPIN_SLICE_S = 1.0
+EXECUTORS: dict[str, Callable[[], Executor]] = {"events": EventsExecutor, "single": SingleThreadedExecutor}
+
+
+class JobNode(Node):
+    """A node that ends by completing :attr:`finished` with its exit code (0 = done, 2 = bad input)."""
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.finished = Future()
+        self.executor_kind = "events"
+
+    def finish(self, exit_code: int = 0) -> None:
+        """Ends the spin (from a callback or another thread); the first code set wins."""
+        if not self.finished.done():
+            self.finished.set_result(exit_code)
+
+    def close(self) -> None:
+        """Finalises what the node wrote (called once, also after a signal or an error)."""
+
+    def start_worker(self, job: Callable[[], None], name: str) -> threading.Thread:
+        """Runs ``job`` in a thread beside the spin, so parameter services keep answering.
+
+        An exception in ``job`` ends the node with it (an :class:`InputError`: exit 2, else a traceback).
+        """
+
+        def run() -> None:
+            try:
+                job()
+            except BaseException as error:
+                if not self.finished.done():
+                    self.finished.set_exception(error)
+
+        thread = threading.Thread(target=run, name=name, daemon=True)
+        thread.start()
+        return thread
+
+
+def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str) -> NoReturn:
+    """Inits rclpy, spins ``make_node()`` until it finishes or a signal arrives, exits with its code.
+
+    An :class:`InputError` (bad parameter, file, bag) is logged as one fatal line and exits 2; any
+    other exception is a bug and keeps its traceback.
+    """
+    rclpy.init(args=args)
+    node: JobNode | None = None
+    exit_code = 0
+    try:
+        node = make_node()
+        executor = EXECUTORS[node.executor_kind]()
+        executor.add_node(node)
+        while rclpy.ok() and not node.finished.done():
+            executor.spin_until_future_complete(node.finished, timeout_sec=_SPIN_SLICE_S)
+        exit_code = int(node.finished.result() or 0) if node.finished.done() else 0
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except InputError as error:
+        (node.get_logger() if node else rclpy.logging.get_logger(name)).fatal(str(error))
+        exit_code = 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    raise SystemExit(exit_code)

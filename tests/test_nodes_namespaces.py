@@ -1,0 +1,99 @@
+"""ROS conventions of the nodes: relative topic names under ``__ns``, parameter services during work."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from helpers.processes import start_node, stop, train_tiny_cartpole_policy
+
+from feature4irl_ros.locate import shipped_dir
+
+EPISODES = 6
+
+
+@pytest.fixture(scope="module")
+def tiny_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return train_tiny_cartpole_policy(tmp_path_factory.mktemp("policy") / "policy.zip")
+
+
+@pytest.mark.slow
+def test_two_namespaced_graphs_on_one_domain_do_not_cross(tmp_path: Path, tiny_policy: Path,
+                                                          rclpy_context: Any) -> None:
+    """simulator+expert under /robot1 and under /robot2 at once: each bag holds only its simulator's episodes."""
+    import rclpy
+
+    from feature4irl_ros.bags.reader import read_demonstrations
+
+    seeds = {"robot1": 100, "robot2": 200}
+    processes = []
+    for robot, seed in seeds.items():
+        (tmp_path / robot).mkdir()
+        ns = [f"__ns:=/{robot}"]
+        processes.append(start_node("simulator", [f"seed:={seed}"], tmp_path / robot / "simulator.log", ns))
+        processes.append(start_node("expert", [f"policy:={tiny_policy}", f"n_episodes:={EPISODES}",
+                                               f"bag_path:={tmp_path / robot / 'bag'}"],
+                                    tmp_path / robot / "expert.log", ns))
+    node = rclpy.create_node("namespace_probe", context=rclpy_context)
+    try:
+        deadline = time.monotonic() + 120
+        while any(p.poll() is None for p in processes[1::2]) and time.monotonic() < deadline:
+            time.sleep(0.2)
+            if node.count_publishers("/robot1/sim/state") and node.count_publishers("/robot2/sim/state"):
+                # both graphs are up; nothing is published under the root-namespace names
+                assert node.count_publishers("/sim/state") == 0
+                assert node.count_subscribers("/sim/action") == 0
+        expert_codes = [p.wait(timeout=10) for p in processes[1::2]]
+    finally:
+        codes = [stop(p) for p in processes]
+        node.destroy_node()
+    logs = {robot: (tmp_path / robot / "simulator.log").read_text() + (tmp_path / robot / "expert.log").read_text()
+            for robot in seeds}
+    assert expert_codes == [0, 0] and codes == [0, 0, 0, 0], logs
+    for robot, seed in seeds.items():
+        demos = read_demonstrations(tmp_path / robot / "bag")
+        # episode i of this robot's simulator has reset seed seed + i: no state of the other graph got in
+        assert [ep.metadata["reset_seed"] for ep in demos] == [seed + i for i in range(EPISODES)], logs[robot]
+        assert " 0 rejected actions" in logs[robot], logs[robot]
+        assert f"/{robot}/sim/state" in logs[robot]
+
+
+@pytest.mark.slow
+def test_selector_answers_parameter_requests_while_it_selects(tmp_path: Path, rclpy_context: Any) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+
+    out, log = tmp_path / "fs.json", tmp_path / "selector.log"
+    # degree 4 on Acrobot's 6 states: 210 candidates, seconds of selection
+    selector = start_node("selector", [f"bags:=['{shipped_dir() / 'Acrobot-v1'}']", "degree:=4", "k_rule:=cv",
+                                       f"output_json:={out}"], log)
+    node = rclpy.create_node("parameter_probe", context=rclpy_context)
+    executor = SingleThreadedExecutor(context=rclpy_context)
+    executor.add_node(node)
+    try:
+        client = AsyncParameterClient(node, "selector")
+        assert client.wait_for_services(timeout_sec=60), log.read_text()
+        deadline = time.monotonic() + 60
+        while "selecting features" not in log.read_text() and time.monotonic() < deadline:
+            assert selector.poll() is None, log.read_text()
+            time.sleep(0.05)
+        future = client.get_parameters(["degree", "bags"])
+        executor.spin_until_future_complete(future, timeout_sec=10)
+        answered_before_result = not out.exists()
+        assert future.done(), log.read_text()
+        values = [parameter_value_to_python(v) for v in future.result().values]
+        deadline = time.monotonic() + 120
+        while not out.exists() and selector.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+    finally:
+        rc = stop(selector)
+        executor.shutdown()
+        node.destroy_node()
+    assert rc == 0, log.read_text()
+    assert values == [4, [str(shipped_dir() / "Acrobot-v1")]]
+    assert answered_before_result, "the parameter service answered only after the selection"
+    assert out.exists(), log.read_text()
