@@ -1,6 +1,7 @@
 """Print each IRL epoch's reward weights by feature name: run it beside a running `irl` node.
 
     .venv/bin/python examples/watch_reward_weights.py
+    .venv/bin/python examples/watch_reward_weights.py --ros-args -r __ns:=/robot1   # an irl node in /robot1
 """
 
 import rclpy
@@ -16,7 +17,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability
 class WeightWatcher(Node):
     def __init__(self) -> None:
         super().__init__("reward_weight_watcher")
-        self.create_subscription(RewardWeights, "/irl/reward_weights", self.on_weights, LATCHED)
+        # relative: resolves in this node's namespace, like the irl node's publisher
+        self.create_subscription(RewardWeights, "irl/reward_weights", self.on_weights, LATCHED)
 
     def on_weights(self, msg: RewardWeights) -> None:
         terms = "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights, strict=True))
@@ -24,7 +26,7 @@ class WeightWatcher(Node):
 
 
 def main() -> None:
-    rclpy.init()
+    rclpy.init()  # reads --ros-args from sys.argv
     node = WeightWatcher()
     try:
         rclpy.spin(node)

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from helpers.processes import start_node, train_tiny_cartpole_policy
 from helpers.processes import stop as _stop
@@ -33,19 +34,21 @@ class _Listener:
 
     def __init__(self, context: Any) -> None:
         import rclpy
-        from feature4irl_msgs.msg import Action, EnvState, RewardWeights
+        from feature4irl_msgs.msg import Action, EnvState, IrlStatus, RewardWeights
         from rclpy.executors import SingleThreadedExecutor
 
-        from feature4irl_ros.nodes.qos import ACTION_QOS, LATCHED_QOS, STATE_QOS
+        from feature4irl_ros.nodes.qos import ACTION_QOS, LATCHED_QOS, STATE_QOS, STATUS_QOS
 
         self.node = rclpy.create_node("integration_listener", context=context)
         self.states: list[tuple[int, int]] = []
         self.actions = 0
         self.weights: list[Any] = []
+        self.statuses: list[Any] = []
         self.node.create_subscription(EnvState, "/sim/state", lambda m: self.states.append((m.episode, m.step)),
                                       STATE_QOS)
         self.node.create_subscription(Action, "/sim/action", self._on_action, ACTION_QOS)
         self.node.create_subscription(RewardWeights, "/irl/reward_weights", self.weights.append, LATCHED_QOS)
+        self.node.create_subscription(IrlStatus, "/irl/status", self.statuses.append, STATUS_QOS)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
 
@@ -128,6 +131,11 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
         # the FeatureSet's names, in order, plus the constant feature the IRL loop adds by default
         assert all(list(w.feature_names) == [*feature_names, "1"] for w in listener.weights)
         assert all(w.feature_set_id == late[0].id for w in listener.weights)
+        # the status reports the demonstrations' mean true return once the bag is read
+        epoch_statuses = [m for m in listener.statuses if m.phase == "epoch_done"]
+        assert epoch_statuses, [m.phase for m in listener.statuses]
+        expected = float(np.mean(demos.true_returns()))
+        assert all(m.expert_return_mean == pytest.approx(expected) for m in epoch_statuses)
         executor.shutdown()
         late_node.destroy_node()
     finally:
