@@ -8,6 +8,7 @@ simulator:
     stamp_clock: ros          # simulated: stamps from the env's time step (reproducible bags)
     real_time_rate: 0.0
     wait_for_subscribers: 0   # 2: hold the first state until the expert and one monitor subscribe
+    executor: events          # or single (SingleThreadedExecutor): docs/graph.md compares them
 expert:
   ros__parameters:
     policy: bags/experts/CartPole-v1/policy.zip
@@ -15,6 +16,7 @@ expert:
     bag_path: runs/demo_bag
     deterministic: false      # the default is true; sampled actions give more varied demonstrations
     reproducible: false       # true (with stamp_clock: simulated): same seeds, same bag bytes
+    executor: events
 selector:
   ros__parameters:
     bags: [bags/CartPole-v1]

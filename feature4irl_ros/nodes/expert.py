@@ -20,16 +20,16 @@ from __future__ import annotations
 import json
 import pickle
 import time
-from array import array
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 
 from feature4irl_ros.errors import InputError
+from feature4irl_ros.msgs.typestore import type_name, typestore
 from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import ACTION_QOS, ACTION_TOPIC, EPISODE_QOS, EPISODE_TOPIC, STATE_QOS, STATE_TOPIC
 from feature4irl_ros.nodes.runner import JobNode, run_node
@@ -225,16 +225,26 @@ class ExpertNode(JobNode):
         observation = np.frombuffer(msg.observation, dtype=np.float64)[None, :]
         action = self.actor.act(observation) if self.actor is not None else self.policy.act(
             observation, deterministic=bool(self.params["deterministic"]))
-        data = np.asarray(action[0], dtype=np.float64).ravel()
-        answer = Action(episode=msg.episode, step=msg.step, data=array("d", data.tobytes()))
-        answer.header.stamp.sec, answer.header.stamp.nanosec = divmod(now, 1_000_000_000)
-        cdr = serialize_message(answer)  # published and recorded: the same bytes
+        cdr = self._action_cdr(msg.episode, msg.step, np.asarray(action[0], dtype=np.float64).ravel(), now)
         self.action_pub.publish(cdr)
         self._answered = (key, cdr)
         self.actions_sent += 1
         if recording:
             self._write(msg.episode, BAG_ACTION, cdr, now)
             self.actions_recorded += 1
+
+    def _action_cdr(self, episode: int, step: int, data: np.ndarray, stamp_ns: int) -> bytes:
+        """The Action as CDR, published and recorded as these same bytes.
+
+        Serialised by the project's rosbags typestore: it zeroes the alignment padding, which
+        rclpy's ``serialize_message`` leaves uninitialised (reproducible bags must be byte-identical).
+        """
+        types = typestore().types
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        header = types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
+                                              frame_id="")
+        answer = types[type_name("Action")](header=header, episode=episode, step=step, data=data)
+        return bytes(typestore().serialize_cdr(answer, type_name("Action")))
 
     def on_episode(self, raw: bytes) -> None:
         msg = deserialize_message(raw, EpisodeSummary)
