@@ -16,6 +16,7 @@ from feature4irl_ros.cli.experiments import (
     summarise,
     write_results,
 )
+from feature4irl_ros.errors import InputError
 
 TINY = {"epochs": 1, "timesteps_per_epoch": 256, "num_rollouts": 2}
 
@@ -69,7 +70,7 @@ def test_ray_backend_runs_the_grid_on_a_local_instance(tmp_path: Path) -> None:
 
 
 def test_unknown_backend_is_a_clear_error(tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match="unknown backend 'dask'"):
+    with pytest.raises(InputError, match="unknown backend 'dask'"):
         run_grid(_two_runs(), tmp_path, backend="dask")
 
 

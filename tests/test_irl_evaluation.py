@@ -23,6 +23,7 @@ from feature4irl_ros.core.evaluation import (
     wasserstein_2d,
 )
 from feature4irl_ros.core.feature_set import FeatureSet
+from feature4irl_ros.errors import InputError
 
 
 def test_eval_seeds_never_overlap_training_or_demo_seeds() -> None:
@@ -38,7 +39,7 @@ def test_eval_seeds_never_overlap_training_or_demo_seeds() -> None:
 
 def test_demos_recorded_from_test_seeds_are_rejected() -> None:
     episodes = collect_episodes(lambda obs: np.zeros(len(obs), dtype=int), "CartPole-v1", [EVAL_SEED_BASE + 3])
-    with pytest.raises(ValueError, match="test seed"):
+    with pytest.raises(InputError, match="test seed"):
         check_disjoint_from_eval(episodes)
     check_disjoint_from_eval(collect_episodes(lambda obs: np.zeros(len(obs), dtype=int), "CartPole-v1", [7]))
 
@@ -71,7 +72,7 @@ def test_feature_expectations_sum_and_discount() -> None:
     gamma = 0.5
     expected_s0 = ((1 + 0.5 * 3) + (0 + 0.5 * 1 + 0.25 * 2)) / 2
     assert feature_expectations(fs, demos, gamma=gamma)[0] == pytest.approx(expected_s0)
-    with pytest.raises(ValueError, match="size 3"):
+    with pytest.raises(InputError, match="size 3"):
         feature_expectations(FeatureSet.from_names(["s0"], state_dim=3), demos)
 
 
@@ -82,7 +83,7 @@ def test_wasserstein_2d_zero_for_same_states_and_grows_with_shift() -> None:
     near = wasserstein_2d(expert, expert + 0.1)
     far = wasserstein_2d(expert, expert + 2.0)
     assert 0 < near < far
-    with pytest.raises(ValueError, match="same task"):
+    with pytest.raises(InputError, match="same task"):
         wasserstein_2d(expert, expert[:, :3])
 
 

@@ -17,6 +17,7 @@ from feature4irl_ros.core.evaluation import collect_episodes
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.learners import LearnerConfig, LearnerConfigError
 from feature4irl_ros.core.maxent import IrlConfig, IrlDivergenceError, MaxEntIRL, ascent_step
+from feature4irl_ros.errors import InputError
 
 CARTPOLE_NAMES = ["s1^2", "s1*s3", "s3^2", "s2^2"]
 TINY_IRL = {"num_rollouts": 4, "eval_episodes": 2, "wasserstein_points": 200}
@@ -190,12 +191,12 @@ def test_non_finite_gap_is_a_clear_error_and_keeps_last_good_checkpoint(tmp_path
 def test_bad_input_is_rejected_before_training() -> None:
     demos = _cartpole_demos()
     fs3 = FeatureSet.from_names(["s0", "s1^2"], state_dim=3)
-    with pytest.raises(ValueError, match=r"size 3.*observes 4"):
+    with pytest.raises(InputError, match=r"size 3.*observes 4"):
         MaxEntIRL("CartPole-v1", fs3, demos, seed=0)
     fs = FeatureSet.from_names(CARTPOLE_NAMES, state_dim=4)
     with pytest.raises(LearnerConfigError, match="SAC needs continuous"):
         MaxEntIRL("CartPole-v1", fs, demos, seed=0, learner=LearnerConfig(algo="sac"))
-    with pytest.raises(ValueError, match="step_rule"):
+    with pytest.raises(InputError, match="step_rule"):
         IrlConfig(step_rule="down")
 
 
@@ -227,7 +228,7 @@ def test_expert_std_scaling_learns_on_scaled_features_and_reports_original_units
     np.testing.assert_allclose(raw @ np.array(first.theta_before), np.asarray(irl.features(states)) @ internal)
     # the step was taken on the scaled features: α·gap in their units
     np.testing.assert_allclose(np.array(first.theta) * np.append(spread, 1.0), internal + 0.2 * np.array(first.gap))
-    with pytest.raises(ValueError, match="feature_scaling"):
+    with pytest.raises(InputError, match="feature_scaling"):
         IrlConfig(feature_scaling="minmax")
 
 
@@ -240,5 +241,5 @@ def test_zero_theta_init_trains_the_first_epoch_on_a_zero_reward() -> None:
     np.testing.assert_array_equal(first.theta_before, np.zeros(5))
     assert first.learned_return_mean == 0.0  # the learner saw reward 0 at every step
     np.testing.assert_allclose(first.theta, 0.2 * np.array(first.gap))  # the first step is α·(μ_e − μ_a)
-    with pytest.raises(ValueError, match="theta_init"):
+    with pytest.raises(InputError, match="theta_init"):
         IrlConfig(theta_init="normal")

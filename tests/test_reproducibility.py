@@ -14,6 +14,7 @@ from mcap.reader import make_reader
 from feature4irl_ros.bags.reader import read_demonstrations
 from feature4irl_ros.cli.record import private_ros_env, record_demonstrations
 from feature4irl_ros.core.experts import ExpertPolicy, sha256_of
+from feature4irl_ros.errors import InputError, MissingFileError
 from tests.helpers.processes import train_tiny_cartpole_policy
 
 FEATURE4IRL = str(Path(sys.executable).parent / "feature4irl")
@@ -95,7 +96,7 @@ def test_bad_observation_statistics_are_refused_with_the_fix(tmp_path: Path) -> 
                            (json.dumps({"mean": [0.0, float("nan"), 0.0, 0.0], "var": [1.0] * 4}), "finite"),
                            ("{not json", "unreadable")):
         stats.write_text(content)
-        with pytest.raises(ValueError, match=match):
+        with pytest.raises(InputError, match=match):
             ExpertPolicy.load(tmp_path / "policy.zip")
-    with pytest.raises(FileNotFoundError, match=r"obs_rms\.json"):
+    with pytest.raises(MissingFileError, match=r"obs_rms\.json"):
         ExpertPolicy.load(tmp_path / "policy.zip", obs_rms_path=tmp_path / "missing.json")

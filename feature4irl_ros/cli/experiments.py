@@ -26,6 +26,7 @@ import numpy as np
 from feature4irl_ros import locate
 from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings, tasks_with
+from feature4irl_ros.errors import InputError, MissingFileError
 
 METHODS = ("linear", "all", "random", "hand-picked", "proposed")
 
@@ -70,7 +71,7 @@ def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int]
 def shipped_bag(env_id: str) -> Path:
     path = locate.shipped_bag(env_id)
     if not path.exists():
-        raise FileNotFoundError(f"no shipped bag for {env_id} at {path}: record one with "
+        raise MissingFileError(f"no shipped bag for {env_id} at {path}: record one with "
                                 f"`feature4irl record --env {env_id} --episodes N --out {path}`")
     return path
 
@@ -174,7 +175,7 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
             for future in as_completed(futures):  # kept as each finishes: an interrupted grid loses none
                 keep(future.result())
     else:
-        raise ValueError(f"unknown backend '{backend}': choose local or ray")
+        raise InputError(f"unknown backend '{backend}': choose local or ray")
     order = {spec.name: i for i, spec in enumerate(specs)}
     return sorted(results, key=lambda result: order[_spec_of(result).name])
 
@@ -188,7 +189,7 @@ def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> 
     try:
         import ray
     except ImportError as error:
-        raise RuntimeError("the ray backend needs Ray: .venv/bin/pip install -r requirements/requirements-ray.txt") \
+        raise InputError("the ray backend needs Ray: .venv/bin/pip install -r requirements/requirements-ray.txt") \
             from error
     started_here = not ray.is_initialized()
     if started_here:

@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from feature4irl_ros.core.demos import Demonstrations, Episode
 from feature4irl_ros.core.reward_wrapper import FeatureFunction
 from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
 Policy = Callable[[FloatArray], NDArray[np.generic]]
@@ -33,7 +34,7 @@ TRAIN_SEED_HIGH = 2**31 - 1
 def eval_seeds(n: int = N_TEST_EPISODES) -> list[int]:
     """Reset seeds of the ``n`` held-out test episodes."""
     if not 1 <= n <= MAX_EVAL_EPISODES:
-        raise ValueError(f"number of test episodes must be in 1..{MAX_EVAL_EPISODES}, got {n}")
+        raise InputError(f"number of test episodes must be in 1..{MAX_EVAL_EPISODES}, got {n}")
     return [EVAL_SEED_BASE + i for i in range(n)]
 
 
@@ -49,7 +50,7 @@ def check_disjoint_from_eval(demos: Demonstrations) -> None:
     for index, episode in enumerate(demos):
         seed = episode.metadata.get("reset_seed")
         if seed is not None and int(seed) in test:
-            raise ValueError(f"demonstration episode {index} used reset seed {seed}, a test seed "
+            raise InputError(f"demonstration episode {index} used reset seed {seed}, a test seed "
                              f"[{EVAL_SEED_BASE}, {EVAL_SEED_BASE + MAX_EVAL_EPISODES}): record demos with other seeds")
 
 
@@ -76,7 +77,7 @@ def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_par
     import torch
 
     if len(seeds) == 0:
-        raise ValueError("no seeds given: pass one reset seed per episode to collect")
+        raise InputError("no seeds given: pass one reset seed per episode to collect")
     seeds = [int(seed) for seed in seeds]
     envs = [make_env(env_id) for _ in range(max(1, min(int(n_parallel), len(seeds))))]
     finished: dict[int, Episode] = {}
@@ -126,7 +127,7 @@ def feature_expectations(features: FeatureFunction, demos: Demonstrations, *,
                          gamma: float | None = None) -> FloatArray:
     """``(k,)`` mean over episodes of ``Σ_t γ^t φ(s_t)`` over all states (γ = 1 when ``gamma`` is None)."""
     if int(features.state_dim) != demos.state_dim:
-        raise ValueError(f"feature set {features.id[:12]} expects states of size {features.state_dim}, "
+        raise InputError(f"feature set {features.id[:12]} expects states of size {features.state_dim}, "
                          f"the trajectories have {demos.state_dim}: use features selected for this task")
     phi = np.asarray(features(demos.states), dtype=np.float64)
     if gamma is not None:
@@ -192,7 +193,7 @@ def wasserstein_2d(expert_states: FloatArray, learner_states: FloatArray, *, max
     expert_states = np.asarray(expert_states, dtype=np.float64)
     learner_states = np.asarray(learner_states, dtype=np.float64)
     if expert_states.shape[1] != learner_states.shape[1]:
-        raise ValueError(f"expert states have {expert_states.shape[1]} entries, learner states "
+        raise InputError(f"expert states have {expert_states.shape[1]} entries, learner states "
                          f"{learner_states.shape[1]}: compare states of the same task")
     mean, scale, axes = projection_2d(expert_states)
     rng = np.random.default_rng(seed)

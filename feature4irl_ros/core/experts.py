@@ -30,6 +30,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.evaluation import Policy, collect_episodes, evaluate_policy
 from feature4irl_ros.core.tasks import task_settings
+from feature4irl_ros.errors import InputError, MissingFileError
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 # Saved-model attributes that depend on the wall clock (start time, Monitor episode times): left out so
@@ -170,22 +171,22 @@ class ExpertPolicy:
         """
         path = Path(policy_path)
         if not path.is_file():
-            raise FileNotFoundError(f"policy file '{path}' not found: pass the path of an SB3 .zip policy")
+            raise MissingFileError(f"policy file '{path}' not found: pass the path of an SB3 .zip policy")
         if expected_sha256 and sha256_of(path) != expected_sha256.lower():
-            raise ValueError(f"policy file '{path}' has SHA-256 {sha256_of(path)}, expected {expected_sha256}: "
+            raise InputError(f"policy file '{path}' has SHA-256 {sha256_of(path)}, expected {expected_sha256}: "
                              "the file changed or is not the one you meant; refusing to unpickle it")
         model = _load_model(path, algo)
         rms_path = Path(obs_rms_path) if obs_rms_path else path.with_name(OBS_STATS_FILE)
         if not rms_path.is_file():
             if obs_rms_path:
-                raise FileNotFoundError(f"observation statistics '{rms_path}' not found: pass the {OBS_STATS_FILE} "
+                raise MissingFileError(f"observation statistics '{rms_path}' not found: pass the {OBS_STATS_FILE} "
                                         "written beside the policy by train-expert")
             return cls(model)
         try:
             stats = json.loads(rms_path.read_text())
             obs_rms = ObsStats(np.asarray(stats["mean"], dtype=np.float64), np.asarray(stats["var"], dtype=np.float64))
         except (ValueError, KeyError, TypeError) as error:
-            raise ValueError(f"observation statistics '{rms_path}' are unreadable ({error}): regenerate them with "
+            raise InputError(f"observation statistics '{rms_path}' are unreadable ({error}): regenerate them with "
                              "feature4irl train-expert") from error
         policy = cls(model, obs_rms, float(stats.get("clip_obs", 10.0)), float(stats.get("epsilon", 1e-8)))
         policy.check_obs_stats(str(rms_path))
@@ -201,7 +202,7 @@ class ExpertPolicy:
         mean, var = np.asarray(self.obs_rms.mean, dtype=np.float64), np.asarray(self.obs_rms.var, dtype=np.float64)
         if obs_shape is None or mean.shape != obs_shape or var.shape != obs_shape \
                 or not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var))) or np.any(var < 0):
-            raise ValueError(f"observation statistics '{source}' need finite mean and var >= 0 of shape "
+            raise InputError(f"observation statistics '{source}' need finite mean and var >= 0 of shape "
                              f"{obs_shape} (the policy's observations), got mean {mean.shape}, var "
                              f"{var.shape}: pass the {OBS_STATS_FILE} or VecNormalize file written with this policy")
 
@@ -219,12 +220,12 @@ def _load_model(path: Path, algo: str) -> BaseAlgorithm:
     errors = []
     for name in names:
         if name not in ALGORITHMS:
-            raise ValueError(f"unknown algo '{name}': choose one of auto, {', '.join(ALGORITHMS)}")
+            raise InputError(f"unknown algo '{name}': choose one of auto, {', '.join(ALGORITHMS)}")
         try:
             return ALGORITHMS[name].load(path, device="cpu")
         except Exception as error:  # SB3 raises various types for a zip of another algorithm
             errors.append(f"{name}: {error}")
-    raise ValueError(f"'{path}' is not a loadable SB3 policy ({'; '.join(errors)})")
+    raise InputError(f"'{path}' is not a loadable SB3 policy ({'; '.join(errors)})")
 
 
 def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = None, progress: bool = False,
@@ -265,7 +266,7 @@ def rollout_demonstrations(policy: ExpertPolicy | Policy, env_id: str, *, n_epis
     uses them), ``batch`` episodes side by side, stochastic actions from torch's generator seeded with
     ``seed``; :func:`~feature4irl_ros.core.evaluation.collect_episodes` runs them."""
     if n_episodes < 1:
-        raise ValueError(f"n_episodes must be >= 1, got {n_episodes}")
+        raise InputError(f"n_episodes must be >= 1, got {n_episodes}")
     act = partial(policy.act, deterministic=deterministic) if isinstance(policy, ExpertPolicy) else policy
     return collect_episodes(act, env_id, range(seed, seed + n_episodes), n_parallel=batch, torch_seed=seed)
 

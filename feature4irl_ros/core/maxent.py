@@ -107,18 +107,18 @@ class IrlConfig:
 
     def __post_init__(self) -> None:
         if self.theta_init not in THETA_INITS:
-            raise ValueError(f"unknown theta_init '{self.theta_init}': choose one of {', '.join(THETA_INITS)}")
+            raise InputError(f"unknown theta_init '{self.theta_init}': choose one of {', '.join(THETA_INITS)}")
         if self.feature_scaling not in FEATURE_SCALINGS:
-            raise ValueError(f"unknown feature_scaling '{self.feature_scaling}': choose one of "
+            raise InputError(f"unknown feature_scaling '{self.feature_scaling}': choose one of "
                              f"{', '.join(FEATURE_SCALINGS)}")
         if self.step_rule not in STEP_RULES:
-            raise ValueError(f"unknown step_rule '{self.step_rule}': choose one of {', '.join(STEP_RULES)}")
+            raise InputError(f"unknown step_rule '{self.step_rule}': choose one of {', '.join(STEP_RULES)}")
         if self.epochs < 1 or self.num_rollouts < 1:
-            raise ValueError(f"epochs ({self.epochs}) and num_rollouts ({self.num_rollouts}) must be >= 1")
+            raise InputError(f"epochs ({self.epochs}) and num_rollouts ({self.num_rollouts}) must be >= 1")
         if self.final_policy not in ("best_gap", "last"):
-            raise ValueError(f"unknown final_policy '{self.final_policy}': choose best_gap or last")
+            raise InputError(f"unknown final_policy '{self.final_policy}': choose best_gap or last")
         if not (self.learning_rate > 0 and 0 < self.learning_decay <= 1):
-            raise ValueError(f"need learning_rate > 0 and 0 < learning_decay <= 1, got {self.learning_rate}, "
+            raise InputError(f"need learning_rate > 0 and 0 < learning_decay <= 1, got {self.learning_rate}, "
                              f"{self.learning_decay}")
 
     @classmethod
@@ -246,7 +246,7 @@ class MaxEntIRL:
             env.close()
         check_features_fit(features, int(obs_shape[0]) if obs_shape else -1)
         if demos.state_dim != features.state_dim:
-            raise ValueError(f"demonstrations have states of size {demos.state_dim}, the feature set "
+            raise InputError(f"demonstrations have states of size {demos.state_dim}, the feature set "
                              f"{features.state_dim}: select features on these demonstrations")
         check_disjoint_from_eval(demos)
         base = features
@@ -391,7 +391,7 @@ class MaxEntIRL:
             if self.on_epoch is not None:
                 self.on_epoch(stats)
         if model is None:
-            raise ValueError("the run stopped before its first epoch finished: nothing was trained")
+            raise InputError("the run stopped before its first epoch finished: nothing was trained")
         best_epoch = len(history) and history[-1].epoch
         if cfg.final_policy == "best_gap" and history:
             # after a resume the earlier epochs' policies are on disk, not in memory

@@ -196,16 +196,16 @@ class SimulatorNode(JobNode):
         space = self.env.action_space
         if isinstance(space, gym.spaces.Discrete):
             if len(data) != 1 or not float(data[0]).is_integer():
-                raise ValueError(f"{self.env_id} has a Discrete action space: send one integer-valued float, "
+                raise InputError(f"{self.env_id} has a Discrete action space: send one integer-valued float, "
                                  f"got {list(data)}")
             index = int(data[0])
             if not int(space.start) <= index < int(space.start) + int(space.n):
-                raise ValueError(f"action {index} is outside {space}")
+                raise InputError(f"action {index} is outside {space}")
             return index, [float(index)]
         assert isinstance(space, gym.spaces.Box)
         values = np.asarray(data, dtype=np.float64)
         if values.size != int(np.prod(space.shape)) or not np.all(np.isfinite(values)):
-            raise ValueError(f"{self.env_id} expects {int(np.prod(space.shape))} finite action values, "
+            raise InputError(f"{self.env_id} expects {int(np.prod(space.shape))} finite action values, "
                              f"got {values.tolist()}")
         return values.reshape(space.shape).astype(space.dtype), values.tolist()
 
