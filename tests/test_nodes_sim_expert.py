@@ -169,7 +169,8 @@ def test_lockstep_1000_steps_counts_agree_and_match_in_process_rollout(
     graph = _Graph(rclpy_context)
     bag, episodes, seed = tmp_path / "bag", 120, 7
     sim_log, expert_log = tmp_path / "simulator.log", tmp_path / "expert.log"
-    sim = _start("simulator", ["env_id:=CartPole-v1", f"seed:={seed}"], sim_log)
+    # wait for the expert and this test's node: the whole run takes about a second, less than discovery may
+    sim = _start("simulator", ["env_id:=CartPole-v1", f"seed:={seed}", "wait_for_subscribers:=2"], sim_log)
     expert = _start("expert", [f"policy:={cartpole_policy}", f"n_episodes:={episodes}", f"bag_path:={bag}"],
                     expert_log)
     try:
