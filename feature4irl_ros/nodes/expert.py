@@ -8,6 +8,8 @@ as the bytes this node published, under the root-namespace names ``/sim/state``,
 ``/demo/episode`` of the layout of ``feature4irl_ros.bags`` (whatever namespace the node runs in). After
 ``n_episodes`` complete episodes (terminal state and EpisodeSummary) the bag is finalised and the node
 exits 0; Ctrl-C/SIGTERM finalise it too (the unfinished episode stays incomplete and readers skip it).
+For a MuJoCo task the simulator's ``joint_states`` go in beside, as ``/joint_states``: each EnvState's
+JointState (the same stamp) right before it.
 
 The policy's spaces are checked against the first state (and the task's gymnasium spaces) before the
 bag is created: a mismatch exits non-zero and leaves no bag. SB3 ``.zip`` files contain pickles, so
@@ -27,15 +29,29 @@ import gymnasium as gym
 import numpy as np
 from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary
 from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
 
 from feature4irl_ros.errors import InputError
 from feature4irl_ros.msgs.typestore import type_name, typestore
 from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
-from feature4irl_ros.nodes.qos import ACTION_QOS, ACTION_TOPIC, EPISODE_QOS, EPISODE_TOPIC, STATE_QOS, STATE_TOPIC
+from feature4irl_ros.nodes.qos import (
+    ACTION_QOS,
+    ACTION_TOPIC,
+    EPISODE_QOS,
+    EPISODE_TOPIC,
+    JOINT_STATES_QOS,
+    JOINT_STATES_TOPIC,
+    STATE_QOS,
+    STATE_TOPIC,
+)
 from feature4irl_ros.nodes.runner import JobNode, run_node
 
 # Topic names in the bag: the root-namespace names every reader expects.
-BAG_STATE, BAG_ACTION, BAG_EPISODE = (f"/{topic}" for topic in (STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC))
+BAG_STATE, BAG_ACTION, BAG_EPISODE, BAG_JOINT_STATES = (
+    f"/{topic}" for topic in (STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC, JOINT_STATES_TOPIC))
+# order of messages that share a log time inside an episode: a JointState goes before its EnvState
+_BAG_ORDER = {BAG_JOINT_STATES: 0, BAG_STATE: 1, BAG_ACTION: 2, BAG_EPISODE: 3}
+_UNMATCHED_JOINT_STATES = 1000  # joint states kept while their EnvState has not arrived
 # How long to wait for the last episode's EpisodeSummary after its terminal state.
 SUMMARY_GRACE_S = 2.0
 
@@ -138,6 +154,23 @@ def check_spaces(policy: Any, env_id: str, state_dim: int) -> None:
         env.close()
 
 
+def _has_joint_state(env_id: str) -> bool:
+    """True for a MuJoCo task whose simulator publishes ``joint_states`` (hinge and slide joints only)."""
+    from feature4irl_ros.core.joint_state import JointStateError, joint_names
+    from feature4irl_ros.core.tasks import make_env
+
+    try:
+        env = make_env(env_id)
+    except InputError:
+        return False
+    try:
+        return bool(joint_names(env))
+    except JointStateError:
+        return False
+    finally:
+        env.close()
+
+
 class ExpertNode(JobNode):
     """Acts on ``sim/state`` and records ``n_episodes`` episodes; see the module docstring."""
 
@@ -165,6 +198,8 @@ class ExpertNode(JobNode):
         self.state_sub = self.create_subscription(EnvState, STATE_TOPIC, self.on_state, STATE_QOS, raw=True)
         self.episode_sub = self.create_subscription(EpisodeSummary, EPISODE_TOPIC, self.on_episode, EPISODE_QOS,
                                                     raw=True)
+        self.joint_sub = self.create_subscription(JointState, JOINT_STATES_TOPIC, self.on_joint_state,
+                                                  JOINT_STATES_QOS, raw=True)
         self.create_timer(0.1, self._check_finished)
 
         self.writer: Any = None
@@ -178,6 +213,10 @@ class ExpertNode(JobNode):
         # reproducible mode: episode -> its (topic, CDR, log time) messages, written in episode order
         self._pending: dict[int, list[tuple[str, bytes, int]]] = {}
         self._pending_summary: dict[int, tuple[str, bytes, int]] = {}
+        # MuJoCo tasks: each recorded EnvState's JointState (same stamp) is recorded before it
+        self._record_joints = False
+        self._joint_by_stamp: dict[int, bytes] = {}  # received, its EnvState not yet recorded
+        self._awaiting_joint: dict[int, tuple[int, int]] = {}  # stamp -> (episode, log time) of a recorded EnvState
         self._finishing_since: float | None = None
         self.actions_sent = 0
         self.states_recorded = 0
@@ -206,6 +245,13 @@ class ExpertNode(JobNode):
             self._recorded.add(msg.episode)
         recording = self._recording == msg.episode
         if recording:
+            if self._record_joints:
+                stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                joint_state = self._joint_by_stamp.pop(stamp, None)
+                if joint_state is not None:
+                    self._write(msg.episode, BAG_JOINT_STATES, joint_state, now)
+                else:
+                    self._awaiting_joint[stamp] = (msg.episode, now)
             self._write(msg.episode, BAG_STATE, raw, now)
             self.states_recorded += 1
         elif msg.step > 0 and not self._recorded:
@@ -258,6 +304,23 @@ class ExpertNode(JobNode):
             self._write_finished_episodes()
             self._check_finished()
 
+    def on_joint_state(self, raw: bytes) -> None:
+        """Records the JointState of a recorded EnvState (they arrive on two topics in either order)."""
+        if not self._record_joints:
+            return
+        msg = deserialize_message(raw, JointState)
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        waiting = self._awaiting_joint.pop(stamp, None)
+        if waiting is None:
+            self._joint_by_stamp[stamp] = bytes(raw)
+            while len(self._joint_by_stamp) > _UNMATCHED_JOINT_STATES:  # of states never recorded
+                del self._joint_by_stamp[next(iter(self._joint_by_stamp))]
+            return
+        episode, log_time = waiting
+        if not self._reproducible or episode in self._pending:
+            self._write(episode, BAG_JOINT_STATES, raw, log_time)
+        self._write_finished_episodes()
+
     def _write(self, episode: int, topic: str, raw: bytes, log_time_ns: int) -> None:
         if self._reproducible:
             self._pending.setdefault(episode, []).append((topic, bytes(raw), log_time_ns))
@@ -272,9 +335,12 @@ class ExpertNode(JobNode):
         """
         while self._pending:
             episode = min(self._pending)
-            if not all_pending and (episode not in self._summaries or episode not in self._complete):
+            if not all_pending and (episode not in self._summaries or episode not in self._complete
+                                    or any(e == episode for e, _ in self._awaiting_joint.values())):
                 return
             messages = self._pending.pop(episode)
+            if self._record_joints:  # a late JointState was appended: put it before its EnvState
+                messages.sort(key=lambda message: (message[2], _BAG_ORDER[message[0]]))
             summary = self._pending_summary.pop(episode, None)
             self.writer.write_many(messages + ([summary] if summary is not None else []))
             self.writer.flush()
@@ -307,6 +373,9 @@ class ExpertNode(JobNode):
         writer.add_topic(BAG_STATE, "EnvState")
         writer.add_topic(BAG_ACTION, "Action")
         writer.add_topic(BAG_EPISODE, "EpisodeSummary")
+        if _has_joint_state(env_id):
+            writer.add_topic(BAG_JOINT_STATES, "sensor_msgs/msg/JointState")
+            self._record_joints = True
         self.get_logger().info(f"recording {env_id} to {p['bag_path']}")
         return writer
 

@@ -11,12 +11,15 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "sim/state", "sim/action", "demo/episode"
 FEATURE_SET_TOPIC, REWARD_WEIGHTS_TOPIC, STATUS_TOPIC = "irl/feature_set", "irl/reward_weights", "irl/status"
+JOINT_STATES_TOPIC = "joint_states"  # the ROS convention for a robot's sensor_msgs/JointState
 
 # /sim/state and /sim/action run in lockstep: a lost message would stall or skip a step, so RELIABLE;
 # VOLATILE because a late joiner must not act on an old state; depth 100 absorbs bursts of recording.
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
 ACTION_QOS = STATE_QOS
+# A MuJoCo simulator's joint state goes with every EnvState and is recorded beside it: the same profile.
+JOINT_STATES_QOS = STATE_QOS
 # Episode summaries are recorded into bags: RELIABLE so none is lost.
 EPISODE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)

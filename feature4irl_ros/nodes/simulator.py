@@ -12,6 +12,9 @@ Start-up handshake: a VOLATILE state published before a subscriber has matched i
 Action has answered the current state for ``republish_period_s`` the simulator publishes it again
 (subscribers dedupe by (episode, step)). The same rule recovers from a driver that restarts.
 
+MuJoCo envs: beside every EnvState, ``joint_states`` (``sensor_msgs/JointState``: the model's joint
+names, positions, velocities) with the same stamp, so each demonstration exists as a plain robot bag too.
+
 Learned reward: the latest ``irl/feature_set`` and ``irl/reward_weights`` (both latched) give
 ``learned_reward = theta . phi(s)`` in every EnvState (NaN until both are known and agree).
 """
@@ -28,7 +31,9 @@ import numpy as np
 from feature4irl_msgs.msg import Action, EnvState, EpisodeSummary, RewardWeights
 from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from numpy.typing import NDArray
+from sensor_msgs.msg import JointState
 
+from feature4irl_ros.core.joint_state import JointStateError, joint_names, joint_positions_velocities
 from feature4irl_ros.core.tasks import make_env
 from feature4irl_ros.errors import InputError
 from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
@@ -38,6 +43,8 @@ from feature4irl_ros.nodes.qos import (
     EPISODE_QOS,
     EPISODE_TOPIC,
     FEATURE_SET_TOPIC,
+    JOINT_STATES_QOS,
+    JOINT_STATES_TOPIC,
     LATCHED_QOS,
     REWARD_WEIGHTS_TOPIC,
     STATE_QOS,
@@ -99,6 +106,13 @@ class SimulatorNode(JobNode):
         self._simulated_clock = self.params["stamp_clock"] == "simulated"
         self.state_pub = self.create_publisher(EnvState, STATE_TOPIC, STATE_QOS)
         self.episode_pub = self.create_publisher(EpisodeSummary, EPISODE_TOPIC, EPISODE_QOS)
+        try:
+            self.joints: tuple[str, ...] = joint_names(self.env)
+        except JointStateError:  # not a MuJoCo env (or one with free joints): EnvState only
+            self.joints = ()
+        self.joint_pub = self.create_publisher(JointState, JOINT_STATES_TOPIC, JOINT_STATES_QOS) \
+            if self.joints else None
+        self._last_joint_state: JointState | None = None
         self.create_subscription(Action, ACTION_TOPIC, self.on_action, ACTION_QOS)
         self.create_subscription(FeatureSetMsg, FEATURE_SET_TOPIC, self.on_feature_set, LATCHED_QOS)
         self.create_subscription(RewardWeights, REWARD_WEIGHTS_TOPIC, self.on_reward_weights, LATCHED_QOS)
@@ -146,9 +160,21 @@ class SimulatorNode(JobNode):
                          terminated=terminated, truncated=truncated)
         state.header.stamp.sec, state.header.stamp.nanosec = divmod(self._stamp_ns(), 1_000_000_000)
         self._last_state = state
+        if self.joint_pub is not None:
+            positions, velocities = joint_positions_velocities(self.env)
+            joint_state = JointState(name=list(self.joints), position=positions.tolist(),
+                                     velocity=velocities.tolist())
+            joint_state.header.stamp = state.header.stamp
+            self._last_joint_state = joint_state
         self._published_at = time.monotonic()
         if not self._waiting_for:  # before the start, the timer sends the held first state
-            self.state_pub.publish(self._last_state)
+            self._send_state()
+
+    def _send_state(self) -> None:
+        """The current EnvState, preceded by its JointState (MuJoCo envs)."""
+        if self.joint_pub is not None and self._last_joint_state is not None:
+            self.joint_pub.publish(self._last_joint_state)
+        self.state_pub.publish(self._last_state)
 
     def on_action(self, msg: Action) -> None:
         """Applies the Action if it answers the current state; one action, one step."""
@@ -249,11 +275,11 @@ class SimulatorNode(JobNode):
             topic = self.state_pub.topic_name
             self.get_logger().info(f"{self._waiting_for} subscriptions of {topic} matched: starting")
             self._waiting_for = 0
-            self.state_pub.publish(self._last_state)
+            self._send_state()
             self._published_at = time.monotonic()
             return
         if time.monotonic() - self._published_at >= float(self.params["republish_period_s"]):
-            self.state_pub.publish(self._last_state)
+            self._send_state()
             self._published_at = time.monotonic()
 
     # ------------------------------------------------------------------ learned reward
