@@ -91,8 +91,13 @@ def test_shipped_bag_file_order_is_canonical(env_id: str) -> None:
                  for _, channel, message in make_reader(handle).iter_messages(log_time_order=False)]
     summaries = [i for i, (topic, _) in enumerate(order) if topic == "/demo/episode"]
     assert len(summaries) == SHIPPED[env_id]
+    joint_states = any(topic == "/joint_states" for topic, _ in order)  # MuJoCo tasks
+    first_of_episode = "/joint_states" if joint_states else "/sim/state"
     for i in summaries:
         assert order[i - 1] == ("/sim/state", order[i][1])  # right after its episode's terminal state
-        assert i + 1 == len(order) or order[i + 1][0] == "/sim/state"
+        assert i + 1 == len(order) or order[i + 1][0] == first_of_episode
+    if joint_states:  # each state's JointState (same stamp) right before it
+        states = [i for i, (topic, _) in enumerate(order) if topic == "/sim/state"]
+        assert all(order[i - 1] == ("/joint_states", order[i][1]) for i in states)
     times = [t for _, t in order]
     assert times == sorted(times)
