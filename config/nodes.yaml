@@ -24,6 +24,7 @@ selector:
     k_rule: elbow             # or cv (cross-validated R², one-SE rule)
     degree: 2
     include_constant: false
+    redundancy_tolerance: 0.01  # drop candidates that are linear in 1 and better ones (0 = keep all)
     output_json: runs/feature_set.json
 irl:
   ros__parameters:

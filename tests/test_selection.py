@@ -128,8 +128,9 @@ SHIPPED_RANKINGS = {  # ranking by today's code and by the code before f_regress
                   "s1^2,s1,s3*s5,s4,s3,s1*s2,s0*s4,s2*s5,s0*s3",
     "Pendulum-v1": "s0,s1^2,s0^2,s2^2,s1*s2,s0*s1,s1,s2,s0*s2",
 }
+# with the redundancy rule (Pendulum's s0^2 = 1 - s1^2 goes; Acrobot drops s1^2, s3^2 below its cut)
 SHIPPED_SELECTED = {"CartPole-v1": "s0*s2,s2^2,s1^2,s1*s3", "Acrobot-v1": "s5^2,s4^2,s4*s5",
-                    "Pendulum-v1": "s0,s1^2,s0^2"}
+                    "Pendulum-v1": "s0,s1^2"}
 
 
 @pytest.mark.parametrize("env_id", sorted(SHIPPED_RANKINGS))
@@ -138,7 +139,7 @@ def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
     from feature4irl_ros.locate import shipped_bag
 
     demos = read_demonstrations(shipped_bag(env_id))
-    result = rank_candidates(demos)
+    result = rank_candidates(demos, SelectionConfig(redundancy_tolerance=None))  # the F-test's full ranking
     names = result.basis.names()
     assert ",".join(names[i] for i in result.ranking.order) == SHIPPED_RANKINGS[env_id]
     valid = list(result.ranking.order)
@@ -355,3 +356,39 @@ def test_kde_threads_do_not_change_results(monkeypatch: pytest.MonkeyPatch) -> N
     single = trajectory_labels(demos, n_reference=500).labels
     monkeypatch.setattr(density, "_WORKERS", 2)
     np.testing.assert_array_equal(trajectory_labels(demos, n_reference=500).labels, single)
+
+
+# ----------------------------------------------------------------------------------- redundant candidates
+def test_a_candidate_linear_in_the_constant_and_better_ones_is_dropped() -> None:
+    from feature4irl_ros.core.ranking import Ranking, drop_redundant
+
+    rng = np.random.default_rng(0)
+    x, y = rng.normal(size=500), rng.normal(size=500)
+    values = np.column_stack([x, 2.0 - 3.0 * x + 1e-9 * y, x ** 2, y, 0.5 * x + 2 * y])
+    ranking = Ranking(np.array([5.0, 4.0, 3.0, 2.0, 1.0]), (0, 1, 2, 3, 4), {})
+    pruned = drop_redundant(ranking, values, tolerance=1e-2, names=("a", "b", "c", "d", "e"))
+    assert pruned.order == (0, 2, 3)
+    assert pruned.excluded[1].startswith("redundant: a linear function of 1, a ")
+    assert pruned.excluded[4].startswith("redundant: a linear function of 1, a, c, d ")
+    np.testing.assert_array_equal(pruned.scores, ranking.scores)  # the F scores stay visible
+    assert drop_redundant(ranking, values, tolerance=1e-12).order == (0, 1, 2, 3)  # b is 1e-9 off the line
+
+
+def test_pendulum_set_no_longer_holds_cos_squared_beside_sin_squared() -> None:
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.selection import SelectionConfig, select_features
+    from feature4irl_ros.locate import shipped_bag
+
+    demos = read_demonstrations(shipped_bag("Pendulum-v1"))
+    old = select_features(demos, SelectionConfig(redundancy_tolerance=None))
+    new = select_features(demos, SelectionConfig())
+    assert {"s0^2", "s1^2"} <= set(old.names)  # cos²θ + sin²θ = 1: both were chosen before the rule
+    assert not {"s0^2", "s1^2"} <= set(new.names)
+    assert new.metadata["excluded"]["s0^2"].startswith("redundant: a linear function of 1, s0, s1^2")
+
+
+def test_redundancy_settings_are_checked() -> None:
+    from feature4irl_ros.core.selection import SelectionConfig, SelectionError
+
+    with pytest.raises(SelectionError, match="redundancy_tolerance must be in"):
+        SelectionConfig(redundancy_tolerance=1.5)

@@ -74,6 +74,41 @@ def f_statistics(features: FloatArray, labels: FloatArray, names: tuple[str, ...
     return Ranking(scores, order, excluded)
 
 
+def drop_redundant(ranking: Ranking, per_state: FloatArray, *, tolerance: float,
+                   names: tuple[str, ...] | None = None) -> Ranking:
+    """``ranking`` without the candidates that are (nearly) linear functions of the constant and of
+    candidates ranked above them that were kept.
+
+    Walks the order best first with an orthonormal basis (Gram-Schmidt) of the constant and the kept
+    candidates' values on the states ``per_state`` ``(N, n_candidates)``; a candidate whose residual
+    after projection has a norm below ``tolerance`` times its centred norm (R² >= 1 - tolerance²) is
+    dropped, e.g. sin²θ after cos²θ (they sum to 1). Its F score stays in ``scores``; the reason goes
+    to ``excluded``.
+    """
+    values = np.asarray(per_state, dtype=np.float64)
+
+    def label(i: int) -> str:
+        return names[i] if names else f"candidate {i}"
+
+    basis = [np.full(values.shape[0], 1.0 / np.sqrt(values.shape[0]))]
+    kept: list[int] = []
+    excluded = dict(ranking.excluded)
+    for index in ranking.order:
+        column = values[:, index]
+        centred = float(np.linalg.norm(column - column.mean()))
+        residual = column - np.stack(basis, axis=1) @ (np.stack(basis, axis=0) @ column)
+        residual -= np.stack(basis, axis=1) @ (np.stack(basis, axis=0) @ residual)  # second pass: round-off
+        norm = float(np.linalg.norm(residual))
+        if centred > 0 and norm <= tolerance * centred:
+            excluded[index] = f"redundant: a linear function of 1, {', '.join(label(i) for i in kept)} " \
+                              f"(residual {norm / centred:.1e} of its spread)"
+            LOG.info("excluding %s from the ranking: %s", label(index), excluded[index])
+            continue
+        kept.append(index)
+        basis.append(residual / norm)
+    return Ranking(ranking.scores, tuple(kept), excluded)
+
+
 def cv_r2_curve(features: FloatArray, labels: FloatArray, order: tuple[int, ...], max_k: int, *,
                 folds: int = 5, repeats: int = 4, seed: int = 0) -> tuple[FloatArray, FloatArray]:
     """Repeated k-fold CV R² of least squares ``H ~ 1 + top-k features`` for k = 1..max_k.

@@ -31,6 +31,7 @@ from feature4irl_ros.core.ranking import (
     RankingError,
     check_k,
     choose_k,
+    drop_redundant,
     f_statistics,
 )
 from feature4irl_ros.errors import InputError
@@ -65,6 +66,9 @@ class SelectionConfig:
     exact_up_to: the exact KDE whenever the demonstrations hold at most this many states (None: never).
     k: number of features; None chooses it by ``k_rule`` ("elbow": knee of the sorted F-statistics, or
         "cv": one-standard-error rule on cross-validated R² of H; at most ``max_k``).
+    redundancy_tolerance: a candidate that is a linear function of the constant and the better-ranked
+        kept candidates up to this relative residual (on ``redundancy_states`` seeded states) is dropped
+        from the ranking (:func:`ranking.drop_redundant`); None keeps every candidate.
     seed: seeds the KDE reference subset, random bases and CV folds; same inputs + seed -> same FeatureSet.
     """
 
@@ -85,6 +89,8 @@ class SelectionConfig:
     k: int | None = None
     k_rule: str = "elbow"
     max_k: int | None = None
+    redundancy_tolerance: float | None = 1e-2
+    redundancy_states: int = 5000
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -98,8 +104,10 @@ class SelectionConfig:
             )
         if self.k_rule not in K_RULES:
             raise SelectionError(f"k rule '{self.k_rule}' unknown: use one of {', '.join(K_RULES)} or give k")
-        for name in ("k", "max_k", "n_reference", "max_scored_states", "exact_up_to"):
+        for name in ("k", "max_k", "n_reference", "max_scored_states", "exact_up_to", "redundancy_states"):
             _check_count(name, getattr(self, name))
+        if self.redundancy_tolerance is not None and not 0.0 < self.redundancy_tolerance < 1.0:
+            raise SelectionError(f"redundancy_tolerance must be in (0, 1) or None, got {self.redundancy_tolerance}")
 
 
 @dataclass(frozen=True)
@@ -145,6 +153,10 @@ def rank_candidates(demos: Demonstrations, config: SelectionConfig | None = None
         aggregate=cfg.aggregate, points=per_state if cfg.density_space == "candidates" else None, seed=cfg.seed,
     )
     ranking = f_statistics(features, labels.labels, candidate_basis.names())
+    if cfg.redundancy_tolerance is not None:
+        rows = np.random.default_rng(cfg.seed).permutation(len(per_state))[:cfg.redundancy_states]
+        ranking = drop_redundant(ranking, per_state[np.sort(rows)], tolerance=cfg.redundancy_tolerance,
+                                 names=candidate_basis.names())
     return CandidateRanking(candidate_basis, norm, features, labels, ranking)
 
 

@@ -38,6 +38,9 @@ PARAMS = (
     ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
     ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
     ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
+    ParamSpec("redundancy_tolerance", 0.01, "drop a candidate that is a linear function of the constant and "
+              "better-ranked kept candidates up to this relative residual (0 = keep every candidate)",
+              minimum=0.0, maximum=0.99),
     ParamSpec("seed", 0, "seed of every random choice of the selection", minimum=0),
     ParamSpec("output_json", "", "write the FeatureSet here too ('' = do not write)"),
 )
@@ -113,6 +116,7 @@ class SelectorNode(JobNode):
         p = self.params
         config = SelectionConfig(k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
                                  include_constant=p["include_constant"], seed=p["seed"],
+                                 redundancy_tolerance=p["redundancy_tolerance"] or None,
                                  **({"bandwidth": p["bandwidth"]} if p["bandwidth"] else {}))
         feature_set = select_features(demos, config, env_id=p["env_id"] or demos.env_id)
         self.feature_set = feature_set
