@@ -49,3 +49,41 @@ def test_an_observation_of_the_wrong_size_is_refused() -> None:
     on_obs = map_onto_observation(joint_state_features(["s3"]), task_settings("Hopper-v5")["state_names"])
     with pytest.raises(StateMapError, match="11"):
         on_obs(np.zeros((2, 10)))
+
+
+def test_joint_state_demonstrations_and_features_fit_the_hopper_observation() -> None:
+    from feature4irl_ros.core.demos import Demonstrations, Episode
+    from feature4irl_ros.core.state_map import fit_to_observation
+
+    rng = np.random.default_rng(1)
+    episodes = tuple(Episode(rng.normal(size=(6, len(JOINT_STATE_NAMES)))) for _ in range(3))
+    demos = Demonstrations(episodes, JOINT_STATE_NAMES, "Hopper-v5")
+    observation_names = task_settings("Hopper-v5")["state_names"]
+    features, on_obs = fit_to_observation(joint_state_features(["s3^2", "s9"]), demos, "Hopper-v5",
+                                          observation_names)
+    assert on_obs.state_names == tuple(observation_names) and on_obs.state_dim == 11
+    assert [e.length for e in on_obs] == [6, 6, 6]
+    np.testing.assert_array_equal(on_obs.states[:, observation_names.index("thigh_joint.velocity")],
+                                  demos.states[:, 9])
+    # the reward features read the same numbers from either layout
+    np.testing.assert_allclose(features(on_obs.states), joint_state_features(["s3^2", "s9"])(demos.states))
+
+
+def test_features_already_on_the_observation_are_left_alone() -> None:
+    from feature4irl_ros.core.demos import Demonstrations, Episode
+    from feature4irl_ros.core.state_map import fit_to_observation
+
+    features = FeatureSet.from_names(["s1^2"], state_dim=4)
+    demos = Demonstrations((Episode(np.zeros((3, 4))),) * 3)
+    assert fit_to_observation(features, demos, "CartPole-v1", task_settings("CartPole-v1")["state_names"]) == \
+        (features, demos)
+
+
+def test_demonstrations_missing_an_observation_joint_name_both_sets() -> None:
+    from feature4irl_ros.core.demos import Demonstrations, Episode
+    from feature4irl_ros.core.state_map import demonstrations_on_observation
+
+    names = tuple(n for n in JOINT_STATE_NAMES if not n.startswith("foot_joint"))
+    demos = Demonstrations((Episode(np.zeros((3, len(names)))),) * 3, names)
+    with pytest.raises(StateMapError, match=r"\['foot_joint.position', 'foot_joint.velocity'\] are not in"):
+        demonstrations_on_observation(demos, task_settings("Hopper-v5")["state_names"], env_id="Hopper-v5")

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import DemonstrationError, Demonstrations, Episode
 from feature4irl_ros.msgs.codec import CodecUnsupportedError, decode_columns
-from feature4irl_ros.msgs.typestore import typestore
+from feature4irl_ros.msgs.typestore import type_name, typestore
 
 from .errors import BagDamageWarning, BagError
 from .source import Bag, open_bag
@@ -272,6 +272,9 @@ def _damage_report(bag: Bag, result: BagEpisodes) -> dict[str, Any]:
     }
 
 
+RECORDER_EPISODE_TOPIC = "/demo/episode"
+
+
 def read_bag_episodes(
     path: Path | str,
     *,
@@ -297,6 +300,9 @@ def bag_episodes(
         return _env_state_episodes(bag, topic, episode_topic)
     if bag.topics()[topic].msgtype == ENV_STATE:
         raise BagError(f"{topic} is an EnvState topic: episodes come from its episode/step fields; drop gap_s")
+    if episode_topic is None and gap_s is None and bag.topics().get(RECORDER_EPISODE_TOPIC) is not None \
+            and bag.topics()[RECORDER_EPISODE_TOPIC].msgtype == type_name("EpisodeSummary"):
+        episode_topic = RECORDER_EPISODE_TOPIC  # a bag of this project's recorder: its summaries end episodes
     return _foreign_episodes(bag, topic, episode_topic, gap_s)
 
 
@@ -313,7 +319,9 @@ def read_demonstrations(
     EnvState topics (this project): episodes from the episode/step fields; an episode counts when its
     last state is terminated/truncated or an EpisodeSummary confirms its length. Other state types
     (JointState positions+velocities, Float64MultiArray, Odometry): episodes end at each message on
-    ``episode_topic`` and/or at time gaps longer than ``gap_s`` seconds (else the bag is one episode).
+    ``episode_topic`` and/or at time gaps longer than ``gap_s`` seconds (with neither, a bag of this
+    project's recorder ends them at its ``/demo/episode`` summaries, e.g. its ``/joint_states``; else the
+    bag is one episode).
     Damaged bags are read up to their last complete chunk: ``on_damage`` "warn" (BagDamageWarning),
     "raise" (BagError) or "ignore"; the report is in ``metadata["damage"]`` either way.
     """

@@ -104,8 +104,13 @@ class _Progress:
 
 
 def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: int, timesteps_per_epoch: int,
-                 k: int, stop_rel_gap: float = 0.0, max_wall_s: float = 0.0, progress: bool = True) -> dict[str, Any]:
-    """Runs the four stages; returns the summary (also written to ``out/summary.json``)."""
+                 k: int, stop_rel_gap: float = 0.0, max_wall_s: float = 0.0, progress: bool = True,
+                 state_topic: str = "") -> dict[str, Any]:
+    """Runs the four stages; returns the summary (also written to ``out/summary.json``).
+
+    ``state_topic``: the bag topic selector and irl learn from ('' = /sim/state; /joint_states for the
+    robot's joint state of a MuJoCo task, whose reward is then a function of joint names).
+    """
     out.mkdir(parents=True, exist_ok=True)
     logs = out / "logs"
     logs.mkdir(exist_ok=True)
@@ -126,7 +131,8 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
     feature_json = out / "feature_set.json"
     print("[pipeline] 2/4 selecting features", flush=True)
     selector = Stage("selector", [venv_bin("selector"), "--ros-args", "-p", f"bags:=['{bag}']",
-                                  "-p", f"output_json:={feature_json}", "-p", f"k:={k}", "-p", f"seed:={seed}"],
+                                  "-p", f"output_json:={feature_json}", "-p", f"k:={k}", "-p", f"seed:={seed}",
+                                  "-p", f"state_topic:={state_topic}"],
                      env=env, log_dir=logs)
     progress_listener = _Progress(env)
     progress_listener.start()
@@ -143,7 +149,7 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
 
         feature_set = FeatureSet.from_json(feature_json.read_text())
         print("[pipeline]     chosen: " + ", ".join(
-            f"{name} (F={score:.1f})" for name, score in zip(feature_set.names, feature_set.selected_scores,
+            f"{name} (F={score:.1f})" for name, score in zip(feature_set.readable_names, feature_set.selected_scores,
                                                             strict=True)), flush=True)
 
         t0 = time.perf_counter()
@@ -152,7 +158,8 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
         irl = Stage("irl", [venv_bin("irl"), "--ros-args", "-p", f"bags:=['{bag}']", "-p", f"run_dir:={irl_dir}",
                             "-p", f"epochs:={epochs}", "-p", f"timesteps_per_epoch:={timesteps_per_epoch}",
                             "-p", f"seed:={seed}", "-p", f"stop_rel_gap:={float(stop_rel_gap)}",
-                            "-p", f"max_wall_s:={float(max_wall_s)}", "-p", "exit_when_done:=true"],
+                            "-p", f"max_wall_s:={float(max_wall_s)}", "-p", "exit_when_done:=true",
+                            "-p", f"state_topic:={state_topic}"],
                    env=env, log_dir=logs)
         try:
             irl.check(irl.wait(timeout=3600))
@@ -189,6 +196,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--stop-rel-gap", type=float, default=None,
                         help="stop IRL once ‖gap‖/‖μ_e‖ stays below this for 3 epochs (0 = off)")
     parser.add_argument("--max-irl-s", type=float, default=None, help="IRL wall-time budget in seconds (0 = none)")
+    parser.add_argument("--state-topic", default="",
+                        help="bag topic to learn from: '' = /sim/state (EnvState); /joint_states = the robot's "
+                             "sensor_msgs/JointState of a MuJoCo task (features named by joint)")
     parser.set_defaults(func=_run)
 
 
@@ -203,7 +213,8 @@ def _run(args: argparse.Namespace) -> int:
     try:
         summary = run_pipeline(env_id=args.env, out=out, seed=args.seed, episodes=int(pick("episodes")),
                                epochs=int(pick("epochs")), timesteps_per_epoch=int(pick("timesteps_per_epoch")),
-                               k=args.k, stop_rel_gap=float(pick("stop_rel_gap")), max_wall_s=float(pick("max_irl_s")))
+                               k=args.k, stop_rel_gap=float(pick("stop_rel_gap")), max_wall_s=float(pick("max_irl_s")),
+                               state_topic=args.state_topic)
     except PipelineError as error:
         print(f"[pipeline] FAILED: {error}", file=sys.stderr)
         return 1

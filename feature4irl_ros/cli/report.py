@@ -28,8 +28,8 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
     distance = wasserstein_2d(demos.states, episodes.states)
     summary: dict[str, Any] = {
-        "features": [{"name": n, "score": s} for n, s in zip(feature_set.names, feature_set.selected_scores,
-                                                              strict=True)],
+        "features": [{"name": n, "readable": r, "score": s} for n, r, s in zip(
+            feature_set.names, feature_set.readable_names, feature_set.selected_scores, strict=True)],
         "feature_set_id": feature_set.id,
         "expert_return_mean": float(np.mean(demos.true_returns())),
         "expert_return_std": float(np.std(demos.true_returns())),
@@ -98,7 +98,8 @@ def plot_epoch_returns(returns: list[float], expert_return: float, path: Path, *
 def print_summary(summary: dict[str, Any]) -> None:
     """Human-readable end-of-run summary."""
     print(f"\n== {summary['env_id']} (seed {summary['seed']}) ==")
-    print("features chosen: " + ", ".join(f"{f['name']} (F={f['score']:.1f})" for f in summary["features"]))
+    print("features chosen: " + ", ".join(f"{f.get('readable', f['name'])} (F={f['score']:.1f})"
+                                          for f in summary["features"]))
     print("held-out return per epoch (deterministic, true reward; rollout return where not evaluated): "
           + ", ".join(f"{r:.1f}" for r in summary["epoch_returns"]))
     print(f"expert return:  {summary['expert_return_mean']:.1f} ± {summary['expert_return_std']:.1f} "

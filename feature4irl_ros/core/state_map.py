@@ -10,11 +10,14 @@ robot's absolute x position, which gymnasium's locomotion tasks leave out).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.feature_set import FeatureSet
+from feature4irl_ros.core.reward_wrapper import FeatureFunction
 from feature4irl_ros.errors import InputError
 
 
@@ -56,8 +59,9 @@ class ObservationFeatures:
     def id(self) -> str:
         return self.feature_set.id
 
-    def __call__(self, observations: NDArray[np.float64]) -> NDArray[np.float64]:
-        obs = np.atleast_2d(np.asarray(observations, dtype=np.float64))
+    def __call__(self, states: NDArray[Any]) -> NDArray[np.float64]:
+        """``(N, observation size)`` observations -> ``(N, k)`` features."""
+        obs = np.atleast_2d(np.asarray(states, dtype=np.float64))
         if obs.shape[1] != self._observation_dim:
             raise StateMapError(f"observations have {obs.shape[1]} entries, the env's observation has "
                                 f"{self._observation_dim}")
@@ -83,3 +87,37 @@ def map_onto_observation(feature_set: FeatureSet, observation_names: Sequence[st
             "Record the bag from the matching robot/env, or name the observation entries in the task table's "
             "state_names like the bag's (<joint>.position, <joint>.velocity)")
     return ObservationFeatures(feature_set, source, len(observation_names))
+
+
+def demonstrations_on_observation(demos: Demonstrations, observation_names: Sequence[str], *,
+                                  env_id: str = "the env") -> Demonstrations:
+    """``demos`` with their state columns picked and ordered as ``observation_names`` (by name)."""
+    index = {name: i for i, name in enumerate(demos.state_names)}
+    missing = [name for name in observation_names if name not in index]
+    if missing:
+        raise StateMapError(
+            f"{env_id}'s observation entries {missing} are not in the demonstrations' states. "
+            f"Demonstration states: {list(demos.state_names)}; observation: {list(observation_names)}. "
+            "Record the bag from the matching robot/env (its JointState must name the same joints)")
+    columns = [index[name] for name in observation_names]
+    return Demonstrations.from_columns(
+        demos.states[:, columns], demos.offsets,
+        actions=[e.actions for e in demos], rewards=[e.rewards for e in demos],
+        terminated=[e.terminated for e in demos], truncated=[e.truncated for e in demos],
+        episode_metadata=[e.metadata for e in demos], state_names=tuple(observation_names),
+        env_id=demos.env_id or env_id, metadata=demos.metadata)
+
+
+def fit_to_observation(feature_set: FeatureSet, demos: Demonstrations, env_id: str,
+                       observation_names: Sequence[str]) -> tuple[FeatureFunction, Demonstrations]:
+    """Features and demonstrations in the layout of ``env_id``'s observation (entries ``observation_names``).
+
+    Unchanged when the feature set's states are the observation already (same names, or unnamed with
+    the same size); otherwise both are mapped by name (a JointState bag: ``<joint>.position`` ...).
+    """
+    names, observation = tuple(feature_set.state_names), tuple(observation_names)
+    generic = tuple(f"s{i}" for i in range(feature_set.state_dim))
+    if names == observation or not observation or (names == generic and feature_set.state_dim == len(observation)):
+        return feature_set, demos
+    return (map_onto_observation(feature_set, observation, env_id=env_id),
+            demonstrations_on_observation(demos, observation, env_id=env_id))

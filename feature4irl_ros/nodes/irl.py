@@ -34,7 +34,8 @@ from feature4irl_ros.nodes.runner import JobNode, run_node
 
 PARAMS = (
     ParamSpec("bags", Parameter.Type.STRING_ARRAY, "expert bag folders or .mcap files (required)"),
-    ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state)"),
+    ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state); a JointState topic's joint names are "
+              "mapped onto the env's observation (the task table's state_names)"),
     ParamSpec("feature_set_json", "", "read the FeatureSet from this file instead of irl/feature_set"),
     ParamSpec("env_id", "", "gymnasium id ('' = the FeatureSet's env id)"),
     ParamSpec("seed", 0, "run seed (θ init, policy, envs)", minimum=0),
@@ -128,10 +129,17 @@ class IrlNode(JobNode):
         from feature4irl_ros.bags.reader import read_demonstrations
         from feature4irl_ros.core.learners import LearnerConfig
         from feature4irl_ros.core.maxent import IrlConfig, MaxEntIRL
+        from feature4irl_ros.core.state_map import fit_to_observation
+        from feature4irl_ros.core.tasks import task_settings
 
         p = self.params
         self._publish_status("loading", 0)
         demos = read_demonstrations(self._bags, state_topic=p["state_topic"] or None)
+        features, demos = fit_to_observation(self._feature_set, demos, self._env_id,
+                                             task_settings(self._env_id).get("state_names", []))
+        if features is not self._feature_set:
+            self.get_logger().info(f"reward features mapped by name onto {self._env_id}'s observation: "
+                                   f"{', '.join(features.names)}")
         returns = demos.true_returns()
         if np.isfinite(returns).any():
             self._expert_return = float(np.nanmean(returns))
@@ -146,7 +154,7 @@ class IrlNode(JobNode):
         irl_config = IrlConfig.from_task(self._env_id, **irl_overrides)
         self._epochs = irl_config.epochs
         run_dir = Path(p["run_dir"] or f"runs/irl-{time.strftime('%Y%m%d-%H%M%S')}")
-        return MaxEntIRL(self._env_id, self._feature_set, demos, seed=p["seed"], irl=irl_config,
+        return MaxEntIRL(self._env_id, features, demos, seed=p["seed"], irl=irl_config,
                          learner=LearnerConfig.from_task(self._env_id, **learner_overrides), run_dir=run_dir,
                          on_epoch=self._on_epoch, on_phase=lambda phase, epoch: self._publish_status(phase, epoch),
                          stop=self.stop)
