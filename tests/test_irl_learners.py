@@ -38,7 +38,7 @@ def test_discrete_continuous_mismatch_is_a_clear_error() -> None:
         build_learner(LearnerConfig(algo="sac"), venv, seed=0)
     fs3 = FeatureSet.from_names(["s0^2"], state_dim=3)
     venv3 = make_reward_venv("Pendulum-v1", fs3, [0.5], n_envs=1)
-    with pytest.raises(LearnerConfigError, match="use algo='sac'"):
-        build_learner(LearnerConfig(algo="ppo"), venv3, seed=0)
+    ppo = build_learner(LearnerConfig(algo="ppo"), venv3, seed=0)  # PPO on Box actions (the MuJoCo robots)
+    assert ppo.action_space.shape == (1,)
     model = build_learner(LearnerConfig.from_task("CartPole-v1", n_envs=1, batch_size=64), venv, seed=0)
     assert model.policy_kwargs["net_arch"] == [96, 96] and model.gamma == 0.97

@@ -254,7 +254,8 @@ def _foreign_episodes(bag: Bag, topic: str, episode_topic: str | None, gap_s: fl
         for k, rows in enumerate(np.split(kept, cuts)):
             episodes.append(Episode(states=states[rows], metadata={
                 "episode": k, "start_ns": int(times[rows[0]]), "end_ns": int(times[rows[-1]])}))
-    return BagEpisodes(episodes, "", names, dropped, topic)
+    # the task a recorder wrote into custom_data (a robot's own bag names none)
+    return BagEpisodes(episodes, bag.custom_data.get("env_id", ""), names, dropped, topic)
 
 
 def _damage_report(bag: Bag, result: BagEpisodes) -> dict[str, Any]:

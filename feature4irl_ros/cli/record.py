@@ -68,7 +68,8 @@ class Stage:
         return int(self.process.returncode)
 
     def tail(self, lines: int = 25) -> str:
-        self._log.flush()
+        if not self._log.closed:
+            self._log.flush()
         return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
 
     def check(self, returncode: int) -> None:

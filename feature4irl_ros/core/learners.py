@@ -1,4 +1,4 @@
-"""The IRL policy learner: PPO for discrete actions, SAC for continuous ones, built from the task table.
+"""The IRL policy learner (PPO or SAC, from the task table's `irl.algo`; generic tasks: PPO for discrete, SAC for continuous actions).
 
 Table I values (``algo``, ``gamma``, ``n_envs``, ``batch_size``, ``net_arch``) and the per-task SB3
 arguments Table I does not give (``learner_kwargs``, ``policy_learning_rate``) come from the ``irl``
@@ -107,13 +107,12 @@ class LearnerConfig:
 
 
 def check_algo_fits(config: LearnerConfig, action_space: gym.Space) -> None:
-    """PPO here is for ``Discrete`` actions, SAC for ``Box``; anything else is a clear error."""
+    """PPO takes ``Discrete`` or ``Box`` actions (the MuJoCo robots use it: SAC is slow here), SAC ``Box`` only."""
     discrete = isinstance(action_space, gym.spaces.Discrete)
     if config.algo == "sac" and discrete:
         raise LearnerConfigError(f"SAC needs continuous (Box) actions but the env has {action_space}: use algo='ppo'")
-    if config.algo == "ppo" and not discrete:
-        raise LearnerConfigError(f"the PPO learner is set up for discrete actions but the env has {action_space}: "
-                                 "use algo='sac' for continuous actions")
+    if not isinstance(action_space, gym.spaces.Discrete | gym.spaces.Box):
+        raise LearnerConfigError(f"the learners take Discrete or Box actions, the env has {action_space}")
 
 
 def make_reward_venv(env_id: str, features: FeatureFunction, theta: np.ndarray, *, n_envs: int,
