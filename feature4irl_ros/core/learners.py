@@ -1,4 +1,4 @@
-"""The IRL policy learner (PPO or SAC, from the task table's `irl.algo`; generic tasks: PPO for discrete, SAC for continuous actions).
+"""The IRL policy learner, PPO or SAC (the task table's `irl.algo`), built from the task table.
 
 Table I values (``algo``, ``gamma``, ``n_envs``, ``batch_size``, ``net_arch``) and the per-task SB3
 arguments Table I does not give (``learner_kwargs``, ``policy_learning_rate``) come from the ``irl``
