@@ -1,8 +1,7 @@
 """A numpy forward pass of SB3 MLP policies, for acting one observation at a time.
 
-``model.predict`` on one CartPole observation costs 0.3-1 ms here (torch dispatch and SB3 checks for a
-64x64 net), more than the whole DDS round trip of the lockstep loop. The same weights evaluated with
-numpy in float32 take ~20 µs and give the same actions (tests compare them with ``predict``).
+A hand-written fast path beside SB3's ``model.predict``, measured by ``benchmarks/bench_policy.py`` in the
+same run (figures in docs/graph.md); tests compare its actions with ``predict``.
 Supported: PPO/A2C ``ActorCriticPolicy`` with a flatten extractor and Discrete or Box (diagonal Gaussian,
 no gSDE) actions, and SAC actors (squashed Gaussian, no gSDE); MLP layers of Linear + Tanh/ReLU/Identity.
 Anything else returns None from :func:`compile_actor` and the caller keeps ``ExpertPolicy.act``.

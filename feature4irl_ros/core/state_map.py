@@ -113,11 +113,14 @@ def fit_to_observation(feature_set: FeatureSet, demos: Demonstrations, env_id: s
     """Features and demonstrations in the layout of ``env_id``'s observation (entries ``observation_names``).
 
     Unchanged when the feature set's states are the observation already (same names, or unnamed with
-    the same size); otherwise both are mapped by name (a JointState bag: ``<joint>.position`` ...).
+    the same size) or the set was selected for another task (the IRL loop then reports the mismatch);
+    otherwise both are mapped by name (a JointState bag: ``<joint>.position`` ...).
     """
     names, observation = tuple(feature_set.state_names), tuple(observation_names)
     generic = tuple(f"s{i}" for i in range(feature_set.state_dim))
-    if names == observation or not observation or (names == generic and feature_set.state_dim == len(observation)):
+    other_task = bool(feature_set.env_id) and feature_set.env_id != env_id
+    if names == observation or not observation or other_task or \
+            (names == generic and feature_set.state_dim == len(observation)):
         return feature_set, demos
     return (map_onto_observation(feature_set, observation, env_id=env_id),
             demonstrations_on_observation(demos, observation, env_id=env_id))
