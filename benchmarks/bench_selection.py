@@ -4,7 +4,8 @@ Demonstrations come from the cached true-reward experts (``core/experts.py``, tr
 ``.cache/experts/``): 200 CartPole-v1 episodes and 100 Acrobot-v1 episodes (reset seeds from
 ``--rollout-seed``). Acrobot experts finish in ~80 steps, so a second Acrobot case times 100 full
 500-step episodes of a uniformly random policy (``acrobot500_*``, 50k states). ``<task>_bag_*``: the
-shipped demonstration bags ``bags/<env_id>``.
+shipped demonstration bags ``bags/<env_id>``; tasks with no rollout case (the MuJoCo robots:
+``invertedpendulum_*``, ``reacher_*``, ...) are timed on their shipped bags under their own names.
 
 The exact KDE (every state a reference, every state scored: 1e10 kernel terms for CartPole) takes
 minutes on 2 cores; its labels are cached under ``.cache/selection/`` keyed by a hash of the states and
@@ -137,13 +138,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rollout-seed", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-exact", action="store_true", help="skip the (slow, cached) exact-KDE comparison")
-    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500,cartpole_bag,acrobot_bag,pendulum_bag")
+    parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500,cartpole_bag,acrobot_bag,pendulum_bag,"
+                                           "invertedpendulum,reacher")
     args = parser.parse_args(argv)
     import torch
 
     torch.set_num_threads(1)
     makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random,
               **{f"{env_id.split('-')[0].lower()}_bag": shipped(env_id) for env_id in shipped_tasks()}}
+    # a task without a rollout case (the MuJoCo robots) is benchmarked on its shipped bag under its own name
+    makers.update({tag: shipped(env_id) for env_id in shipped_tasks()
+                   if (tag := env_id.split("-")[0].lower()) not in makers})
     emit("rollout_seed", args.rollout_seed)
     for tag in args.tasks.split(","):
         bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats)
