@@ -129,10 +129,12 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
 
     t0 = time.perf_counter()
     feature_json = out / "feature_set.json"
+    topic_param = ["-p", f"state_topic:={state_topic}"] if state_topic else []  # rcl refuses an empty '-p x:='
+
     print("[pipeline] 2/4 selecting features", flush=True)
     selector = Stage("selector", [venv_bin("selector"), "--ros-args", "-p", f"bags:=['{bag}']",
                                   "-p", f"output_json:={feature_json}", "-p", f"k:={k}", "-p", f"seed:={seed}",
-                                  "-p", f"state_topic:={state_topic}", "-p", f"env_id:={env_id}"],
+                                  "-p", f"env_id:={env_id}", *topic_param],
                      env=env, log_dir=logs)
     progress_listener = _Progress(env)
     progress_listener.start()
@@ -159,7 +161,7 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
                             "-p", f"epochs:={epochs}", "-p", f"timesteps_per_epoch:={timesteps_per_epoch}",
                             "-p", f"seed:={seed}", "-p", f"stop_rel_gap:={float(stop_rel_gap)}",
                             "-p", f"max_wall_s:={float(max_wall_s)}", "-p", "exit_when_done:=true",
-                            "-p", f"state_topic:={state_topic}", "-p", f"env_id:={env_id}"],
+                            "-p", f"env_id:={env_id}", *topic_param],
                    env=env, log_dir=logs)
         try:
             irl.check(irl.wait(timeout=3600))
