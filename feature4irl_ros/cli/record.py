@@ -116,9 +116,8 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--episodes", type=int, required=True)
     parser.add_argument("--seed", type=int, default=0, help="seed of the episodes' initial states")
     parser.add_argument("--out", type=Path, required=True, help="bag folder to create (must not exist)")
-    parser.add_argument("--wall-clock", action="store_true",
-                        help="stamp messages with the recording's wall-clock time (default: simulated time, "
-                             "so the same policy and seed give the same bag bytes)")
+    parser.add_argument("--wall-clock", action="store_true", help="stamp messages with the recording's wall-clock "
+                        "time (default: simulated time, so the same policy and seed give the same bag bytes)")
     parser.set_defaults(func=_run)
 
 
