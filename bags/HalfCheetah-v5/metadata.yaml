@@ -1,0 +1,67 @@
+rosbag2_bagfile_information:
+  compression_format: ''
+  compression_mode: ''
+  custom_data:
+    deterministic: 'false'
+    env_id: HalfCheetah-v5
+    feature4irl_version: 0.1.0
+    policy: bags/experts/HalfCheetah-v5/policy.zip
+    policy_sha256: 
+      5e2d50519e8bfb8f2a07e5c5e91727c05965660839006e7f03bea33f85c31a9d
+    recorded_by: feature4irl_ros expert node
+    reproducible: 'true'
+    seed: '0'
+    state_names: '["rootz.position", "rooty.position", "bthigh.position", "bshin.position",
+      "bfoot.position", "fthigh.position", "fshin.position", "ffoot.position", "rootx.velocity",
+      "rootz.velocity", "rooty.velocity", "bthigh.velocity", "bshin.velocity", "bfoot.velocity",
+      "fthigh.velocity", "fshin.velocity", "ffoot.velocity"]'
+  duration:
+    nanoseconds: 1251200000000
+  files:
+  - duration:
+      nanoseconds: 1251200000000
+    message_count: 75075
+    path: HalfCheetah-v5.mcap
+    starting_time:
+      nanoseconds_since_epoch: 0
+  message_count: 75075
+  relative_file_paths:
+  - HalfCheetah-v5.mcap
+  ros_distro: rosbags
+  starting_time:
+    nanoseconds_since_epoch: 0
+  storage_identifier: mcap
+  topics_with_message_count:
+  - message_count: 25025
+    topic_metadata:
+      name: /sim/state
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EnvState
+      type_description_hash: 
+        RIHS01_294928ab09d47c8b34f70f2b7b8b442dd63c61f78efe60f1915e5cfa01aa37e9
+  - message_count: 25000
+    topic_metadata:
+      name: /sim/action
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/Action
+      type_description_hash: 
+        RIHS01_25e698b28d944fe0346c603a4c00ac2c3d4f19bc07e089acbd26553dd811eb94
+  - message_count: 25
+    topic_metadata:
+      name: /demo/episode
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: feature4irl_msgs/msg/EpisodeSummary
+      type_description_hash: 
+        RIHS01_e1ef7b26aa746c663814d6648d40fecaeef204837abde9f0cabe712fa9335de5
+  - message_count: 25025
+    topic_metadata:
+      name: /joint_states
+      offered_qos_profiles: []
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
+  version: 9
