@@ -29,3 +29,10 @@ def test_a_classic_control_env_has_no_joint_state() -> None:
 def test_a_free_root_joint_is_refused_by_name() -> None:
     with pytest.raises(JointStateError, match=r"joints \['root'\] are free or ball joints"):
         joint_names(gym.make("Ant-v5"))
+
+
+def test_published_joints_are_empty_where_there_is_no_joint_state_to_publish() -> None:
+    from feature4irl_ros.core.joint_state import published_joints
+
+    assert published_joints(gym.make("CartPole-v1")) == () and published_joints(gym.make("Ant-v5")) == ()
+    assert published_joints(gym.make("InvertedPendulum-v5")) == ("slider", "hinge")

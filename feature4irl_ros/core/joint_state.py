@@ -41,6 +41,14 @@ def joint_names(env: Any) -> tuple[str, ...]:
     return tuple(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint{j}" for j in range(model.njnt))
 
 
+def published_joints(env: Any) -> tuple[str, ...]:
+    """The joints a simulator of ``env`` publishes in ``joint_states``: () for an env with no joint state."""
+    try:
+        return joint_names(env)
+    except JointStateError:  # not a MuJoCo env, or one with free/ball joints
+        return ()
+
+
 def joint_positions_velocities(env: Any) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """``(positions (J,), velocities (J,))`` of the model's joints now, in :func:`joint_names` order."""
     model, data = _model_and_data(env)

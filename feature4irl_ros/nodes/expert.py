@@ -156,7 +156,7 @@ def check_spaces(policy: Any, env_id: str, state_dim: int) -> None:
 
 def _has_joint_state(env_id: str) -> bool:
     """True for a MuJoCo task whose simulator publishes ``joint_states`` (hinge and slide joints only)."""
-    from feature4irl_ros.core.joint_state import JointStateError, joint_names
+    from feature4irl_ros.core.joint_state import published_joints
     from feature4irl_ros.core.tasks import make_env
 
     try:
@@ -164,11 +164,14 @@ def _has_joint_state(env_id: str) -> bool:
     except InputError:
         return False
     try:
-        return bool(joint_names(env))
-    except JointStateError:
-        return False
+        return bool(published_joints(env))
     finally:
         env.close()
+
+
+def _stamp_ns(header: Any) -> int:
+    """A message header's stamp in ns."""
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
 class ExpertNode(JobNode):
@@ -238,7 +241,7 @@ class ExpertNode(JobNode):
         self._last_key = key
         if self._finishing_since is not None:
             return
-        now = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec if self._reproducible \
+        now = _stamp_ns(msg.header) if self._reproducible \
             else time.time_ns()
         if msg.step == 0 and self._recording is None:
             self._recording = msg.episode
@@ -246,7 +249,7 @@ class ExpertNode(JobNode):
         recording = self._recording == msg.episode
         if recording:
             if self._record_joints:
-                stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+                stamp = _stamp_ns(msg.header)
                 joint_state = self._joint_by_stamp.pop(stamp, None)
                 if joint_state is not None:
                     self._write(msg.episode, BAG_JOINT_STATES, joint_state, now)
@@ -295,7 +298,7 @@ class ExpertNode(JobNode):
     def on_episode(self, raw: bytes) -> None:
         msg = deserialize_message(raw, EpisodeSummary)
         if msg.episode in self._recorded and msg.episode not in self._summaries and self.writer is not None:
-            stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            stamp = _stamp_ns(msg.header)
             if self._reproducible:  # may arrive before the episode's terminal state: written after it
                 self._pending_summary[msg.episode] = (BAG_EPISODE, bytes(raw), stamp)
             else:
@@ -309,7 +312,7 @@ class ExpertNode(JobNode):
         if not self._record_joints:
             return
         msg = deserialize_message(raw, JointState)
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = _stamp_ns(msg.header)
         waiting = self._awaiting_joint.pop(stamp, None)
         if waiting is None:
             self._joint_by_stamp[stamp] = bytes(raw)

@@ -33,7 +33,7 @@ from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from numpy.typing import NDArray
 from sensor_msgs.msg import JointState
 
-from feature4irl_ros.core.joint_state import JointStateError, joint_names, joint_positions_velocities
+from feature4irl_ros.core.joint_state import joint_positions_velocities, published_joints
 from feature4irl_ros.core.tasks import make_env
 from feature4irl_ros.errors import InputError
 from feature4irl_ros.nodes.params import EXECUTOR_PARAM, ParamSpec, declare_validated
@@ -106,10 +106,7 @@ class SimulatorNode(JobNode):
         self._simulated_clock = self.params["stamp_clock"] == "simulated"
         self.state_pub = self.create_publisher(EnvState, STATE_TOPIC, STATE_QOS)
         self.episode_pub = self.create_publisher(EpisodeSummary, EPISODE_TOPIC, EPISODE_QOS)
-        try:
-            self.joints: tuple[str, ...] = joint_names(self.env)
-        except JointStateError:  # not a MuJoCo env (or one with free joints): EnvState only
-            self.joints = ()
+        self.joints = published_joints(self.env)  # () unless a MuJoCo env: EnvState only
         self.joint_pub = self.create_publisher(JointState, JOINT_STATES_TOPIC, JOINT_STATES_QOS) \
             if self.joints else None
         self._last_joint_state: JointState | None = None
