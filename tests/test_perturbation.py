@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from feature4irl_ros.core.perturbation import PerturbationError, apply_perturbations, parse_perturbations
+from feature4irl_ros.core.perturbation import Condition, PerturbationError, apply_perturbations, parse_perturbations
 from feature4irl_ros.core.tasks import make_perturbed_env
 
 
@@ -61,3 +61,29 @@ def test_mujoco_body_mass_by_name() -> None:
         apply_perturbations(gym.make("Hopper-v5"), {"model.body_mass[shin]": 1.0})
     with pytest.raises(PerturbationError, match="has 3 columns"):
         apply_perturbations(gym.make("Hopper-v5"), {"model.geom_friction[foot_geom]": 1.0})
+
+
+def _start_spread(env: gym.Env, resets: int = 200) -> float:
+    return float(np.mean(np.std([env.reset(seed=i)[0] for i in range(resets)], axis=0)))
+
+
+@pytest.mark.parametrize("env_id", ["CartPole-v1", "Pendulum-v1", "Hopper-v5"])
+def test_reset_noise_widens_the_start_states(env_id: str) -> None:
+    nominal, wide = _start_spread(make_perturbed_env(env_id, {})), _start_spread(make_perturbed_env(env_id, {}, 3.0))
+    assert wide > 1.5 * nominal
+
+
+def test_reset_noise_and_dynamics_compose_and_name_the_condition() -> None:
+    env = make_perturbed_env("CartPole-v1", {"length": 0.75}, 2.0)
+    assert env.unwrapped.length == 0.75
+    assert np.max(np.abs([env.reset(seed=i)[0] for i in range(100)])) > 0.05  # nominal bounds are ±0.05
+    assert Condition({"length": 0.75, "force_mag": 5}, 2.0).name == "force_mag=5,length=0.75,reset_noise=2"
+    assert Condition().name == "nominal"
+    assert Condition.from_dict(Condition({"m": 1.3}).to_dict()) == Condition({"m": 1.3})
+
+
+def test_reset_noise_needs_a_positive_factor_and_a_known_reset() -> None:
+    with pytest.raises(PerturbationError, match="positive factor"):
+        make_perturbed_env("CartPole-v1", {}, 0.0)
+    with pytest.raises(PerturbationError, match=r"MountainCar-v0 has no reset_noise_scale.*reset_options"):
+        make_perturbed_env("MountainCar-v0", {}, 2.0)

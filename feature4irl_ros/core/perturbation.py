@@ -7,6 +7,10 @@ or, for a MuJoCo env, a model field ``model.<field>[<name or index>]`` (optional
 from others in its constructor are recomputed from the task table's ``perturbation.derived``
 expressions (CartPole's ``total_mass = masspole + masscart``). The env is stepped once after the
 change: a value that makes it produce non-finite numbers is refused.
+
+Start states: a reset-noise factor X widens the reset distribution X-fold, through the env's own
+``reset_noise_scale`` argument (MuJoCo) or the reset options of the task table's
+``perturbation.reset_options`` (classic control: CartPole's ``low``/``high``, Pendulum's ``y_init``).
 """
 
 from __future__ import annotations
@@ -17,8 +21,10 @@ import numbers
 import re
 import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 
 from feature4irl_ros.errors import InputError
@@ -51,6 +57,80 @@ def parse_perturbations(items: Sequence[str]) -> dict[str, float]:
             raise PerturbationError(f"perturbation key '{key}' is given twice")
         result[key] = value
     return result
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One test condition: dynamics changes (``KEY -> value``) and a reset-width factor (1 = nominal)."""
+
+    settings: Mapping[str, float] = field(default_factory=dict)
+    reset_noise: float = 1.0
+
+    @property
+    def name(self) -> str:
+        """``nominal``, or e.g. ``m=1.3,l=1.2`` / ``reset_noise=2`` (sorted keys; a file-name-safe label)."""
+        parts = [f"{key}={value:g}" for key, value in sorted(self.settings.items())]
+        if self.reset_noise != 1.0:
+            parts.append(f"reset_noise={self.reset_noise:g}")
+        return ",".join(parts) or "nominal"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "perturb": dict(self.settings), "reset_noise": self.reset_noise}
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Condition:
+        return cls({str(k): float(v) for k, v in dict(data.get("perturb", {})).items()},
+                   float(data.get("reset_noise", 1.0)))
+
+
+class ScaledReset(gym.Wrapper):
+    """Passes reset options (bounds scaled by the reset-noise factor) to every ``reset``; the caller's
+    own options win."""
+
+    def __init__(self, env: gym.Env, options: Mapping[str, float]):
+        super().__init__(env)
+        self.scaled_options = dict(options)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+        return self.env.reset(seed=seed, options={**self.scaled_options, **(options or {})})
+
+
+def reset_noise_kwargs(env_id: str, factor: float) -> dict[str, float]:
+    """``gym.make`` kwargs that widen the reset noise ``factor``-fold, for envs with ``reset_noise_scale``
+    (MuJoCo); empty when the env has no such argument."""
+    import inspect
+
+    check_reset_noise(factor)
+    if factor == 1.0:
+        return {}
+    env = gym.make(env_id)
+    try:
+        parameter = inspect.signature(type(env.unwrapped).__init__).parameters.get("reset_noise_scale")
+    finally:
+        env.close()
+    if parameter is None or not _is_number(parameter.default):
+        return {}
+    return {"reset_noise_scale": float(parameter.default) * factor}
+
+
+def check_reset_noise(factor: float) -> None:
+    if not (math.isfinite(factor) and factor > 0):
+        raise PerturbationError(f"reset noise {factor}: must be a positive factor of the nominal width (1 = nominal)")
+
+
+def scale_reset(env: gym.Env, factor: float, options: Mapping[str, float] | None,
+                *, made_with: Mapping[str, float]) -> gym.Env:
+    """Wraps ``env`` so its resets draw from an ``factor``-times wider distribution. ``made_with``: the
+    kwargs of :func:`reset_noise_kwargs` the env was made with (then nothing more is needed)."""
+    check_reset_noise(factor)
+    if factor == 1.0 or made_with:
+        return env
+    if not options:
+        name = env.spec.id if env.spec else type(env.unwrapped).__name__
+        raise PerturbationError(f"{name} has no reset_noise_scale argument and no perturbation.reset_options in "
+                                "the task table: add the env's reset options there (e.g. {\"low\": -0.05, "
+                                "\"high\": 0.05}) to use --reset-noise")
+    return ScaledReset(env, {key: float(value) * factor for key, value in options.items()})
 
 
 def perturbable_attributes(env: Any) -> list[str]:

@@ -61,13 +61,16 @@ def make_env(env_id: str, **kwargs: Any) -> gym.Env:
         ) from error
 
 
-def make_perturbed_env(env_id: str, settings: Mapping[str, float]) -> gym.Env:
-    """:func:`make_env` with ``KEY=VALUE`` dynamics changes applied (:mod:`feature4irl_ros.core.perturbation`)."""
-    from feature4irl_ros.core.perturbation import apply_perturbations
+def make_perturbed_env(env_id: str, settings: Mapping[str, float], reset_noise: float = 1.0) -> gym.Env:
+    """:func:`make_env` with ``KEY=VALUE`` dynamics changes applied and the reset distribution widened
+    ``reset_noise``-fold (:mod:`feature4irl_ros.core.perturbation`)."""
+    from feature4irl_ros.core.perturbation import apply_perturbations, reset_noise_kwargs, scale_reset
 
-    env = make_env(env_id)
-    derived = task_settings(env_id).get("perturbation", {}).get("derived")
-    apply_perturbations(env, settings, derived=derived)
+    table = task_settings(env_id).get("perturbation", {})
+    kwargs = reset_noise_kwargs(env_id, reset_noise)
+    env = scale_reset(make_env(env_id, **kwargs), reset_noise, table.get("reset_options"), made_with=kwargs)
+    if settings:
+        apply_perturbations(env, settings, derived=table.get("derived"))
     return env
 
 
