@@ -96,3 +96,29 @@ def test_selector_k_rule_parameter_reaches_the_selection(tmp_path: Path) -> None
     assert "selected (cv)" in log
     bad = _run("selector", f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=knee")
     assert bad.returncode == 2 and "invalid parameter 'k_rule'" in bad.stderr + bad.stdout
+
+
+def test_selector_state_entries_keep_joints_the_env_does_not_observe_out(tmp_path: Path) -> None:
+    """HalfCheetah's /joint_states holds rootx.position (absolute x), which its observation leaves out:
+    with -p state_entries:= the env's observation names, no candidate reads it; a wrong name exits 2."""
+    from feature4irl_ros.core.tasks import task_settings
+
+    observed = task_settings("HalfCheetah-v5")["state_names"]
+    out = tmp_path / "fs.json"
+    entries = "state_entries:=[" + ",".join(f"'{name}'" for name in observed) + "]"
+    selector = start_node("selector", [f"bags:=['{BAGS / 'HalfCheetah-v5'}']", "state_topic:=/joint_states", entries,
+                                       f"output_json:={out}"], tmp_path / "selector.log")
+    try:
+        deadline = time.monotonic() + 120
+        while not out.exists() and selector.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.2)
+    finally:
+        rc = stop(selector)
+    log = (tmp_path / "selector.log").read_text()
+    assert rc == 0, log
+    chosen = json.loads(out.read_text())
+    assert chosen["state_names"] == observed, log  # 17 entries: the joint state's 18 less rootx.position
+    assert f"candidates from {len(observed)} of the state entries" in log
+    bad = _run("selector", f"bags:=['{BAGS / 'HalfCheetah-v5'}']", "state_topic:=/joint_states",
+               "state_entries:=['thigh.position']")
+    assert bad.returncode == 2 and "['thigh.position'] are not in the demonstrations' states" in bad.stderr + bad.stdout

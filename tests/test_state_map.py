@@ -87,3 +87,30 @@ def test_demonstrations_missing_an_observation_joint_name_both_sets() -> None:
     demos = Demonstrations((Episode(np.zeros((3, len(names)))),) * 3, names)
     with pytest.raises(StateMapError, match=r"\['foot_joint.position', 'foot_joint.velocity'\] are not in"):
         demonstrations_on_observation(demos, task_settings("Hopper-v5")["state_names"], env_id="Hopper-v5")
+
+
+def test_restrict_to_entries_keeps_the_named_columns_in_order() -> None:
+    from feature4irl_ros.core.demos import Demonstrations
+    from feature4irl_ros.core.state_map import restrict_to_entries
+
+    states = np.arange(12.0).reshape(4, 3)
+    demos = Demonstrations.from_columns(states, np.array([0, 2, 4]), state_names=("a", "b", "c"))
+    kept = restrict_to_entries(demos, ["c", "a"])
+    assert kept.state_names == ("c", "a")
+    np.testing.assert_array_equal(kept.states, states[:, [2, 0]])
+    with pytest.raises(StateMapError, match=r"\['d'\] are not in the demonstrations' states \['a', 'b', 'c'\]"):
+        restrict_to_entries(demos, ["a", "d"])
+
+
+def test_features_on_the_observed_entries_take_those_columns_of_the_joint_state() -> None:
+    from feature4irl_ros.core.demos import Demonstrations, Episode
+    from feature4irl_ros.core.state_map import fit_to_observation
+
+    observation_names = tuple(task_settings("Hopper-v5")["state_names"])
+    rng = np.random.default_rng(2)
+    demos = Demonstrations(tuple(Episode(rng.normal(size=(4, len(JOINT_STATE_NAMES)))) for _ in range(3)),
+                           JOINT_STATE_NAMES, "Hopper-v5")
+    features = FeatureSet.from_names(["s0^2"], state_dim=len(observation_names), state_names=observation_names)
+    same, on_obs = fit_to_observation(features, demos, "Hopper-v5", observation_names)
+    assert same is features and on_obs.state_names == observation_names
+    np.testing.assert_array_equal(on_obs.states[:, 0], demos.states[:, JOINT_STATE_NAMES.index("rootz.position")])

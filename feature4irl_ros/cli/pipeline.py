@@ -130,11 +130,15 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
     t0 = time.perf_counter()
     feature_json = out / "feature_set.json"
     topic_param = ["-p", f"state_topic:={state_topic}"] if state_topic else []  # rcl refuses an empty '-p x:='
+    observed = task_settings(env_id).get("state_names", [])
+    # a robot's joint state holds entries the env's observation leaves out (the absolute x): select without them
+    entries_param = ["-p", "state_entries:=[" + ",".join(f"'{name}'" for name in observed) + "]"] \
+        if state_topic and observed else []
 
     print("[pipeline] 2/4 selecting features", flush=True)
     selector = Stage("selector", [venv_bin("selector"), "--ros-args", "-p", f"bags:=['{bag}']",
                                   "-p", f"output_json:={feature_json}", "-p", f"k:={k}", "-p", f"seed:={seed}",
-                                  "-p", f"env_id:={env_id}", *topic_param],
+                                  "-p", f"env_id:={env_id}", *topic_param, *entries_param],
                      env=env, log_dir=logs)
     progress_listener = _Progress(env)
     progress_listener.start()

@@ -108,6 +108,17 @@ def demonstrations_on_observation(demos: Demonstrations, observation_names: Sequ
         env_id=demos.env_id or env_id, metadata=demos.metadata)
 
 
+def restrict_to_entries(demos: Demonstrations, entries: Sequence[str]) -> Demonstrations:
+    """``demos`` with only the named state columns (in that order), so selection builds candidates from
+    them alone (e.g. the joint entries a learner's env observes; a JointState also has the absolute x)."""
+    index = {name: i for i, name in enumerate(demos.state_names)}
+    unknown = [name for name in entries if name not in index]
+    if unknown:
+        raise StateMapError(f"state entries {unknown} are not in the demonstrations' states "
+                            f"{list(demos.state_names)}: name entries of the bag's state topic")
+    return demonstrations_on_observation(demos, entries)
+
+
 def fit_to_observation(feature_set: FeatureSet, demos: Demonstrations, env_id: str,
                        observation_names: Sequence[str]) -> tuple[FeatureFunction, Demonstrations]:
     """Features and demonstrations in the layout of ``env_id``'s observation (entries ``observation_names``).
@@ -119,8 +130,10 @@ def fit_to_observation(feature_set: FeatureSet, demos: Demonstrations, env_id: s
     names, observation = tuple(feature_set.state_names), tuple(observation_names)
     generic = tuple(f"s{i}" for i in range(feature_set.state_dim))
     other_task = bool(feature_set.env_id) and feature_set.env_id != env_id
-    if names == observation or not observation or other_task or \
-            (names == generic and feature_set.state_dim == len(observation)):
+    if not observation or other_task or (names == generic and feature_set.state_dim == len(observation)):
         return feature_set, demos
+    if names == observation:  # e.g. selected from a joint state restricted to the observed entries
+        wider = set(observation) < set(demos.state_names)
+        return feature_set, demonstrations_on_observation(demos, observation, env_id=env_id) if wider else demos
     return (map_onto_observation(feature_set, observation, env_id=env_id),
             demonstrations_on_observation(demos, observation, env_id=env_id))

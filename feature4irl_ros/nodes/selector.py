@@ -27,6 +27,8 @@ PARAMS = (
               "live:=true)"),
     ParamSpec("state_topic", "", "state topic in the bags ('' = /sim/state); a foreign bag's JointState/"
               "Float64MultiArray/Odometry topic works too"),
+    ParamSpec("state_entries", Parameter.Type.STRING_ARRAY, "select from these named state entries only, e.g. "
+              "the joint entries the learner's env observes (empty = every entry)"),
     ParamSpec("episode_topic", "", "foreign bags: topic whose messages mark episode starts"),
     ParamSpec("gap_s", 0.0, "foreign bags: split episodes at time gaps longer than this (0 = off)", minimum=0.0),
     ParamSpec("live", False, "collect episodes from sim/state instead of reading bags"),
@@ -110,10 +112,15 @@ class SelectorNode(JobNode):
 
     def _select(self, demos: Any) -> None:
         from feature4irl_ros.core.selection import SelectionConfig, select_features
+        from feature4irl_ros.core.state_map import restrict_to_entries
         from feature4irl_ros.msgs.conversions import feature_set_to_msg
 
-        self.get_logger().info(f"selecting features on {len(demos)} episodes")
         p = self.params
+        if p["state_entries"]:
+            demos = restrict_to_entries(demos, p["state_entries"])
+            self.get_logger().info(f"candidates from {len(p['state_entries'])} of the state entries: "
+                                   + ", ".join(p["state_entries"]))
+        self.get_logger().info(f"selecting features on {len(demos)} episodes")
         config = SelectionConfig(k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
                                  include_constant=p["include_constant"], seed=p["seed"],
                                  redundancy_tolerance=p["redundancy_tolerance"] or None,
