@@ -91,3 +91,18 @@ def test_a_cached_cell_matches_only_while_its_settings_do() -> None:
     removed_now = json.loads(json.dumps(current))
     removed_now["irl"]["obsolete_setting"] = 1
     assert not config_matches(removed_now, current) and not config_matches(None, current)
+
+
+def test_the_normalised_score_puts_random_at_0_and_the_expert_at_1() -> None:
+    from feature4irl_ros.cli.experiments import reference_returns
+
+    references = {"CartPole-v1": reference_returns("CartPole-v1")}
+    assert references["CartPole-v1"]["expert"] == 500.0 and references["CartPole-v1"]["random"] < 50
+    row = {"env_id": "CartPole-v1", "true_return_mean": 0.0, "wasserstein_2d": 0.1, "env_steps": 1000, "wall_s": 5}
+    runs = [{**row, "method": "linear", "true_return_mean": references["CartPole-v1"]["random"]},
+            {**row, "method": "proposed", "true_return_mean": 500.0}]
+    table = summarise(runs, references)
+    assert table["CartPole-v1"]["linear"]["normalised"] == pytest.approx(0.0)
+    assert table["CartPole-v1"]["proposed"]["normalised"] == pytest.approx(1.0)
+    assert "| CartPole-v1 | 0.00 (1e+03 steps, 5 s) | — | — | — | 1.00 (1e+03 steps, 5 s) |" in \
+        markdown_table(table, label="test")

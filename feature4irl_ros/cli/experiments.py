@@ -59,6 +59,11 @@ def grid_budget(env_id: str, *, quick: bool) -> dict[str, Any]:
             "stop_rel_gap": entry.get("stop_rel_gap"), "max_wall_s": entry.get("max_wall_s")}
 
 
+def paper_tasks() -> list[str]:
+    """The default grid: tasks with an ``experiments`` budget and the paper's Table II numbers."""
+    return [env_id for env_id in tasks_with("experiments") if task_settings(env_id).get("paper_results")]
+
+
 def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
               retrain: str = "warm") -> list[RunSpec]:
     specs: list[RunSpec] = []
@@ -206,8 +211,32 @@ def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> 
             ray.shutdown()
 
 
-def summarise(results: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
-    """``{env: {method: {mean, std, n, wasserstein, env_steps}}}`` over seeds."""
+def reference_returns(env_id: str) -> dict[str, float]:
+    """Mean true returns of a random policy (seed 0) and of the shipped expert on the test seeds: the 0
+    and 1 of the normalised score."""
+    import json as json_module
+
+    from feature4irl_ros.core.evaluation import evaluate_policy, random_policy
+    from feature4irl_ros.core.experts import ExpertPolicy
+
+    folder = locate.expert_dir(env_id)
+    if not (folder / "stats.json").exists():
+        raise MissingFileError(f"no shipped expert for {env_id} in {folder}: train one with "
+                               f"`feature4irl train-expert --env {env_id}`")
+    stats = json_module.loads((folder / "stats.json").read_text())
+    expert = ExpertPolicy.load(folder / "policy.zip", algo=stats["algo"],
+                               expected_sha256=stats.get("sha256", {}).get("policy.zip"))
+    random_result, _ = evaluate_policy(random_policy(env_id, seed=0), env_id)
+    expert_result, _ = evaluate_policy(lambda obs: expert.act(obs, deterministic=True), env_id)
+    return {"random": random_result.mean, "expert": expert_result.mean}
+
+
+def summarise(results: Sequence[dict[str, Any]],
+              references: dict[str, dict[str, float]] | None = None) -> dict[str, dict[str, dict[str, float]]]:
+    """``{env: {method: {mean, std, n, wasserstein, env_steps, wall_s[, normalised]}}}`` over seeds;
+    ``normalised`` (of the mean) when ``references`` holds the task's random and expert returns."""
+    from feature4irl_ros.core.evaluation import normalised_score
+
     table: dict[str, dict[str, dict[str, float]]] = {}
     for env_id in sorted({r["env_id"] for r in results}):
         for method in METHODS:
@@ -219,7 +248,10 @@ def summarise(results: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str
                 "mean": float(means.mean()), "std": float(means.std()), "n": len(cell),
                 "wasserstein": float(np.mean([r["wasserstein_2d"] for r in cell])),
                 "env_steps": float(np.mean([r["env_steps"] for r in cell])),
+                "wall_s": float(np.mean([r["wall_s"] for r in cell])),
             }
+            if references and env_id in references:
+                table[env_id][method]["normalised"] = normalised_score(float(means.mean()), **references[env_id])
     return table
 
 
@@ -236,6 +268,14 @@ def markdown_table(table: dict[str, dict[str, dict[str, float]]], *, label: str)
             ours = f"{cell['mean']:.1f} ± {cell['std']:.1f} (n={int(cell['n'])})" if cell else "—"
             row.append(f"{ours}<br>paper {paper.get(method, '—')}")
         lines.append(f"| {env_id} | " + " | ".join(row) + f" | {paper.get('sb3_benchmark', '—')} |")
+    if any("normalised" in cell for cells in table.values() for cell in cells.values()):
+        lines += ["", "Normalised score (mean return − random policy) / (expert − random policy), on the same test "
+                  "seeds; env steps and wall time per run (mean over seeds):", "",
+                  "| task | " + " | ".join(METHODS) + " |", "|---|" + "---|" * len(METHODS)]
+        for env_id, cells in table.items():
+            lines.append(f"| {env_id} | " + " | ".join(
+                f"{cells[m]['normalised']:.2f} ({cells[m]['env_steps']:.3g} steps, {cells[m]['wall_s']:.0f} s)"
+                if m in cells and "normalised" in cells[m] else "—" for m in METHODS) + " |")
     lines += ["", "2-D Wasserstein distance to the expert states (mean over seeds):", "",
               "| task | " + " | ".join(METHODS) + " |", "|---|" + "---|" * len(METHODS)]
     for env_id, cells in table.items():
@@ -293,19 +333,33 @@ def versions() -> dict[str, str]:
             "scikit_learn": sklearn.__version__, "numpy": np.__version__}
 
 
-def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, command: str) -> None:
-    table = summarise(results)
+def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, command: str,
+                  references: dict[str, dict[str, float]] | None = None) -> None:
+    table = summarise(results, references)
     (out / "results.json").write_text(json.dumps({"label": label, "command": command, "versions": versions(),
-                                                  "summary": table, "runs": list(results)}, indent=2) + "\n")
+                                                  "references": references or {}, "summary": table,
+                                                  "runs": list(results)}, indent=2) + "\n")
     (out / "table.md").write_text(markdown_table(table, label=label))
     plot_figures(results, out)
+
+
+def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, float]]:
+    """Random-policy and expert returns per task, kept in ``out/references.json`` once measured."""
+    path = out / "references.json"
+    references: dict[str, dict[str, float]] = json.loads(path.read_text()) if path.exists() else {}
+    for env_id in tasks:
+        if env_id not in references:
+            references[env_id] = reference_returns(env_id)
+            path.write_text(json.dumps(references, indent=2) + "\n")
+    return references
 
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser("experiments", help="reproduce Table II: feature methods × tasks × seeds")
     parser.add_argument("--name", default=None, help="results/<name>/ (default full or quick)")
     parser.add_argument("--quick", action="store_true", help="reduced grid (≤ 15 min on 2 cores)")
-    parser.add_argument("--tasks", nargs="+", default=None, choices=tasks_with("experiments"))
+    parser.add_argument("--tasks", nargs="+", default=None, choices=tasks_with("experiments"),
+                        help="default: the paper's Table II tasks (" + ", ".join(paper_tasks()) + ")")
     parser.add_argument("--methods", nargs="+", default=None, choices=METHODS)
     parser.add_argument("--seeds", nargs="+", type=int, default=None)
     parser.add_argument("--retrain", default="warm", choices=("warm", "fresh"))
@@ -319,13 +373,17 @@ def _run(args: argparse.Namespace) -> int:
     import sys
 
     quick = bool(args.quick)
-    tasks = args.tasks or tasks_with("experiments")
+    tasks = args.tasks or paper_tasks()
     methods = args.methods or (["linear", "proposed"] if quick else list(METHODS))
+    runnable = [(t, m) for t in tasks for m in methods if m != "hand-picked" or task_settings(t)["features"].get(m)]
+    for env_id, method in sorted({(t, m) for t in tasks for m in methods} - set(runnable)):
+        print(f"[experiments] {env_id}: no '{method}' list in the task table, that cell is left out", flush=True)
     seeds = args.seeds or ([0] if quick else [0, 1, 2])
     name = args.name or ("quick" if quick else "full")
     out = locate.work_dir() / "results" / name
     out.mkdir(parents=True, exist_ok=True)
-    specs = make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain)
+    specs = [spec for spec in make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain)
+             if (spec.env_id, spec.method) in runnable]
     print(f"[experiments] {len(specs)} runs -> {out} (backend {args.backend})", flush=True)
 
     def report(result: dict[str, Any]) -> None:
@@ -339,6 +397,7 @@ def _run(args: argparse.Namespace) -> int:
                         for b in [grid_budget(t, quick=quick)])
     label = ("QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid") + \
         f", seeds {', '.join(map(str, seeds))}, retrain {args.retrain}; budgets per run: {budgets}"
-    write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]))
+    references = _references(tasks, out)
+    write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]), references=references)
     print((out / "table.md").read_text())
     return 0

@@ -65,6 +65,24 @@ def model_policy(model: object, *, deterministic: bool) -> Policy:
     return act
 
 
+def random_policy(env_id: str, *, seed: int = 0) -> Policy:
+    """Uniformly random actions from ``env_id``'s action space (seeded): the floor of normalised scores."""
+    env = make_env(env_id)
+    space = env.action_space
+    env.close()
+    space.seed(seed)
+
+    def act(obs: FloatArray) -> NDArray[np.generic]:
+        return np.asarray([space.sample() for _ in range(len(np.atleast_2d(obs)))])
+
+    return act
+
+
+def normalised_score(value: float, *, random: float, expert: float) -> float:
+    """``(value − random) / (expert − random)``: 0 = a random policy, 1 = the expert."""
+    return (value - random) / (expert - random) if expert != random else float("nan")
+
+
 def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8,
                      torch_seed: int | None = None) -> Demonstrations:
     """The one rollout loop: a full episode per reset seed, in the order of ``seeds``, ``n_parallel`` envs
