@@ -32,3 +32,19 @@ def test_pipeline_learns_from_the_joint_states_of_a_mujoco_task(tmp_path: Path) 
     features = json.loads((tmp_path / "run" / "feature_set.json").read_text())
     assert set(features["state_names"]) == {"slider.position", "hinge.position", "slider.velocity", "hinge.velocity"}
     assert "features chosen: slider." in done.stdout or "features chosen: hinge." in done.stdout
+
+
+@pytest.mark.slow
+def test_an_untabled_mujoco_id_trains_its_own_expert_and_says_so(tmp_path: Path) -> None:
+    """InvertedDoublePendulum-v5 has no task-table entry and no shipped expert: generic defaults (SAC)."""
+    from feature4irl_ros.core.tasks import known_tasks
+
+    assert "InvertedDoublePendulum-v5" not in known_tasks()
+    done = _pipeline(tmp_path / "run", "--env", "InvertedDoublePendulum-v5", "--expert-timesteps", "300",
+                     "--episodes", "3", "--timesteps-per-epoch", "256")
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "no shipped expert for InvertedDoublePendulum-v5: training one with the true reward (SAC, 300 steps" \
+        in done.stdout
+    assert "[train-expert InvertedDoublePendulum-v5] started: 0/300 steps" in done.stderr
+    assert "[train-expert InvertedDoublePendulum-v5] finished: 300/300 steps" in done.stderr
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["env_id"] == "InvertedDoublePendulum-v5"

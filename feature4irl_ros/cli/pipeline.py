@@ -28,16 +28,27 @@ PIPELINE_DEFAULTS = {"episodes": 50, "epochs": 10, "timesteps_per_epoch": 10000,
                      "max_irl_s": 0.0}
 
 
-def resolve_expert(env_id: str, run_dir: Path, *, seed: int, progress: bool) -> tuple[Path, str]:
-    """The shipped expert of ``env_id`` (path, sha256), or a quick-trained one in the run folder."""
+def resolve_expert(env_id: str, run_dir: Path, *, seed: int, progress: bool,
+                   expert_timesteps: int | None = None) -> tuple[Path, str]:
+    """The shipped expert of ``env_id`` (path, sha256), or a quick-trained one in the run folder.
+
+    ``progress``: SB3's progress bar on a terminal; otherwise (and in logs) a progress line every 30 s.
+    """
     stats_path = expert_dir(env_id) / "stats.json"
     if stats_path.is_file():
         stats = json.loads(stats_path.read_text())
         return stats_path.parent / "policy.zip", str(stats["sha256"]["policy.zip"])
     from feature4irl_ros.cli.train_expert import train_and_save
 
-    print(f"[pipeline] no shipped expert for {env_id}: training one with the true reward", flush=True)
-    stats = train_and_save(env_id, seed=seed, out_dir=run_dir / "expert", eval_episodes=20, progress=progress)
+    settings = task_settings(env_id)["expert"]
+    print(f"[pipeline] no shipped expert for {env_id}: training one with the true reward "
+          f"({settings['algo'].upper()}, {expert_timesteps or settings['total_timesteps']:,} steps, seed {seed}; "
+          "a progress line every 30 s)", flush=True)
+    bar = progress and sys.stderr.isatty()  # a progress bar says nothing in a log file
+    stats = train_and_save(env_id, seed=seed, out_dir=run_dir / "expert", eval_episodes=20, progress=bar,
+                           total_timesteps=expert_timesteps)
+    print(f"[pipeline] expert: {stats['mean_return']:.1f} ± {stats['std_return']:.1f} on 20 held-out seeds, "
+          f"{stats['train_wall_s']:.0f} s", flush=True)
     return run_dir / "expert" / "policy.zip", str(stats["sha256"]["policy.zip"])
 
 
@@ -105,11 +116,13 @@ class _Progress:
 
 def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: int, timesteps_per_epoch: int,
                  k: int, stop_rel_gap: float = 0.0, max_wall_s: float = 0.0, progress: bool = True,
-                 state_topic: str = "") -> dict[str, Any]:
+                 state_topic: str = "", expert_timesteps: int | None = None) -> dict[str, Any]:
     """Runs the four stages; returns the summary (also written to ``out/summary.json``).
 
     ``state_topic``: the bag topic selector and irl learn from ('' = /sim/state; /joint_states for the
     robot's joint state of a MuJoCo task, whose reward is then a function of joint names).
+    ``expert_timesteps``: budget of the expert trained when the task has no shipped one (None = the task
+    table's, or the generic default).
     """
     out.mkdir(parents=True, exist_ok=True)
     logs = out / "logs"
@@ -119,7 +132,7 @@ def run_pipeline(*, env_id: str, out: Path, seed: int, episodes: int, epochs: in
     timings: dict[str, float] = {}
     print(f"[pipeline] {env_id}: run folder {out}, ROS_DOMAIN_ID={env['ROS_DOMAIN_ID']}", flush=True)
 
-    policy, sha = resolve_expert(env_id, out, seed=seed, progress=progress)
+    policy, sha = resolve_expert(env_id, out, seed=seed, progress=progress, expert_timesteps=expert_timesteps)
     bag = out / "bag"
     t0 = time.perf_counter()
     print(f"[pipeline] 1/4 recording {episodes} expert episodes with {policy}", flush=True)
@@ -205,6 +218,9 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--state-topic", default="",
                         help="bag topic to learn from: '' = /sim/state (EnvState); /joint_states = the robot's "
                              "sensor_msgs/JointState of a MuJoCo task (features named by joint)")
+    parser.add_argument("--expert-timesteps", type=int, default=None,
+                        help="when the task has no shipped expert: training budget of the one trained here "
+                             "(default: the task table's, or 100,000 for an id not in the table)")
     parser.set_defaults(func=_run)
 
 
@@ -220,7 +236,7 @@ def _run(args: argparse.Namespace) -> int:
         summary = run_pipeline(env_id=args.env, out=out, seed=args.seed, episodes=int(pick("episodes")),
                                epochs=int(pick("epochs")), timesteps_per_epoch=int(pick("timesteps_per_epoch")),
                                k=args.k, stop_rel_gap=float(pick("stop_rel_gap")), max_wall_s=float(pick("max_irl_s")),
-                               state_topic=args.state_topic)
+                               state_topic=args.state_topic, expert_timesteps=args.expert_timesteps)
     except PipelineError as error:
         print(f"[pipeline] FAILED: {error}", file=sys.stderr)
         return 1
