@@ -1,11 +1,12 @@
 """Gaussian kernel density of demonstration states and per-trajectory labels ``H_i``.
 
-Approximation (documented in ``docs/selection.md``): the density is the Gaussian KDE of a seeded random
-*reference subset* of ``n_reference`` states, evaluated exactly (chunked float32 GEMM and a stable
-log-sum-exp) on at most ``max_scored_states`` evenly spaced states per the episodes' lengths; a
-trajectory's label is the mean over its scored states. The KDE of a random subset is an unbiased
-estimate of the full KDE. ``benchmarks/bench_selection.py`` prints the rank correlation of the labels
-and of the F-ranking against the exact KDE (all states as references, all states scored).
+Approximation (documented in ``docs/selection.md``): at most ``max_scored_states`` evenly spaced states
+per the episodes' lengths are scored; their density is the full KDE's own-state kernel (weight 1/N, exact)
+plus ``(N-1)/N`` times the Gaussian KDE of a seeded random *reference subset* of ``n_reference`` of the
+other, unscored states (chunked float32 GEMM and a stable log-sum-exp): an unbiased estimate of the full
+KDE at every scored state. A trajectory's label is the mean over its scored states.
+``benchmarks/bench_selection.py`` prints the rank correlation of the labels and of the F-ranking
+against the exact KDE (all states as references, all states scored).
 
 The kernel is isotropic, ``N(0, bandwidth^2 I)``, on states standardised per entry (zero mean, unit
 std over all demonstration states), so one bandwidth fits every task.
@@ -59,19 +60,23 @@ def standardize(points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]
 
 @dataclass(frozen=True)
 class GaussianKDE:
-    """Isotropic Gaussian KDE ``p(x) = 1/M sum_m N(x; r_m, h^2 I)`` over reference points ``r`` (M, d)."""
+    """Isotropic Gaussian KDE ``p(x) = 1/M sum_m N(x; r_m, h^2 I)`` over reference points ``r`` (M, d).
+
+    ``n_points``: None when the references are all the points; else the references are a subset of
+    ``n_points`` points drawn from those that are not scored (see :meth:`log_full_density`).
+    """
 
     references: FloatArray
     bandwidth: float
+    n_points: int | None = None
 
     @classmethod
     def fit(cls, points: FloatArray, bandwidth: float, *, n_reference: int | None, seed: int,
             avoid_rows: NDArray[np.int64] | None = None) -> GaussianKDE:
         """References: all ``points``, or ``n_reference`` of them drawn without replacement (seeded).
 
-        ``avoid_rows`` (the scored states) are left out of the draw when enough other rows remain: a
-        state that is its own reference gets a self-kernel of weight 1/M instead of the full KDE's 1/N,
-        which biases low-density states upwards (docs/selection.md).
+        ``avoid_rows`` (the states to be scored) are never drawn, so :meth:`log_full_density` can add
+        each scored state's own kernel exactly; DensityError when fewer than ``n_reference`` rows remain.
         """
         if n_reference is not None and n_reference < 1:
             raise DensityError(f"n_reference must be >= 1 or None (all states), got {n_reference}")
@@ -81,11 +86,31 @@ class GaussianKDE:
         if avoid_rows is not None:
             mask = np.ones(points.shape[0], dtype=bool)
             mask[avoid_rows] = False
-            if int(mask.sum()) >= n_reference:
-                pool = np.flatnonzero(mask)
+            pool = np.flatnonzero(mask)
+            if pool.shape[0] < n_reference:
+                raise DensityError(f"{pool.shape[0]} unscored states for n_reference={n_reference}: score fewer "
+                                   "states (max_scored_states) or draw fewer references")
         rng = np.random.default_rng(seed)
         chosen = np.sort(rng.choice(pool, n_reference, replace=False))
-        return cls(np.ascontiguousarray(points[chosen]), bandwidth)
+        return cls(np.ascontiguousarray(points[chosen]), bandwidth,
+                   None if avoid_rows is None else int(points.shape[0]))
+
+    def log_full_density(self, x: FloatArray) -> FloatArray:
+        """``(N, d)`` -> ``(N,)`` log of the KDE over all ``n_points`` points at ``x``, rows of those points
+        that are not references: ``1/n N(0; 0, h^2 I) + (n-1)/n p_ref(x)``, :meth:`log_density` if the
+        references are all the points.
+
+        The full KDE at a demonstration state includes that state's own kernel. For an isolated state
+        (a reset transient far from every other state) it is the whole density; a subset without it
+        puts log p̂ hundreds of nats lower and one such state then decides its trajectory's label
+        (InvertedPendulum-v5, docs/selection.md). The own term is known, so it is added exactly.
+        """
+        log_p = self.log_density(x)
+        if self.n_points is None:
+            return log_p
+        n, d, h = self.n_points, self.references.shape[1], self.bandwidth
+        own = -math.log(n) - 0.5 * d * math.log(2.0 * math.pi * h**2)
+        return np.logaddexp(own, log_p + math.log1p(-1.0 / n))
 
     def log_density(self, x: FloatArray) -> FloatArray:
         """``(N, d)`` -> ``(N,)`` log p(x), in chunks so memory stays ~``_CHUNK_ELEMENTS`` floats.
@@ -192,7 +217,8 @@ def trajectory_labels(
 
     ``points``: ``(sum T_i, q)`` space to fit the density in (default: the states); it is standardised
     here. ``bandwidth``: in standardised units, or "scott"/"silverman" from the total state count.
-    ``n_reference``/``max_scored_states``: the approximation budget (None = exact, all states).
+    ``n_reference``/``max_scored_states``: the approximation budget (None = exact, all states); the
+    scored states are fewer where needed so that ``n_reference`` unscored states remain to draw from.
     With ``aggregate="sum"`` the label is ``T_i`` times the mean over the scored states.
     """
     raw = demos.states if points is None else np.asarray(points, dtype=np.float64)
@@ -205,8 +231,16 @@ def trajectory_labels(
     h = resolve_bandwidth(bandwidth, z.shape[0], z.shape[1])
     lengths = demos.lengths
     rows = scored_positions(lengths, max_scored_states)
+    total = z.shape[0]
+    if n_reference is not None and n_reference < total and total - rows.shape[0] < n_reference:
+        # References are drawn from the unscored states; scored_positions may add one state per episode.
+        budget = total - n_reference - len(lengths)
+        if budget >= len(lengths):
+            rows = scored_positions(lengths, budget)
+        else:
+            n_reference = None  # too few states to leave the references out: use them all
     kde = GaussianKDE.fit(z, h, n_reference=n_reference, seed=seed, avoid_rows=rows)
-    log_p = kde.log_density(z[rows])
+    log_p = kde.log_full_density(z[rows])
     episode = demos.episode_index()[rows]
     counts = np.bincount(episode, minlength=len(lengths)).astype(np.float64)
     means = np.bincount(episode, weights=log_p, minlength=len(lengths)) / counts
