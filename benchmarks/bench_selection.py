@@ -9,7 +9,8 @@ shipped demonstration bags ``bags/<env_id>``; tasks with no rollout case (the Mu
 
 The exact KDE (every state a reference, every state scored: 1e10 kernel terms for CartPole) takes
 minutes on 2 cores; its labels are cached under ``.cache/selection/`` keyed by a hash of the states and
-settings. Prints one ``name=value`` line per figure.
+settings (``--cache-dir``). Prints one ``name=value`` line per figure, first the package it imported
+(``package``: run with ``PYTHONPATH=<checkout>`` to time another checkout's code with this script).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import sys
 import time
 import tracemalloc
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -74,29 +76,30 @@ def acrobot_random(seed: int) -> Demonstrations:
     return rollout_demonstrations(policy, "Acrobot-v1", n_episodes=100, seed=seed)
 
 
-def shipped(env_id: str) -> Callable[[int], Demonstrations]:
-    """The shipped demonstration bag ``bags/<env_id>`` (the rollout seed does not apply)."""
+def shipped(env_id: str, root: Path | None = None) -> Callable[[int], Demonstrations]:
+    """The shipped demonstration bag ``<root>/<env_id>`` (default root: the installation's ``bags/``; the
+    rollout seed does not apply)."""
     from feature4irl_ros.bags.reader import read_demonstrations
 
-    return lambda _seed: read_demonstrations(shipped_bag(env_id))
+    return lambda _seed: read_demonstrations(shipped_bag(env_id, root))
 
 
-def exact_labels(demos: Demonstrations, settings: dict[str, Any]) -> np.ndarray:
-    """H from the exact KDE (cached on disk)."""
+def exact_labels(demos: Demonstrations, settings: dict[str, Any], cache: Path = CACHE) -> np.ndarray:
+    """H from the exact KDE (cached on disk under ``cache``)."""
     digest = hashlib.sha256(demos.states.tobytes() + demos.lengths.tobytes() + repr(sorted(settings.items()))
                             .encode()).hexdigest()[:20]
-    path = CACHE / f"exact-{digest}.npy"
+    path = cache / f"exact-{digest}.npy"
     if path.is_file():
         return np.load(path)
     start = time.perf_counter()
     result = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None, **settings))
     emit("exact_kde_s", round(time.perf_counter() - start, 1))
-    CACHE.mkdir(parents=True, exist_ok=True)
+    cache.mkdir(parents=True, exist_ok=True)
     np.save(path, result.labels.labels)
     return result.labels.labels
 
 
-def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None:
+def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int, cache: Path = CACHE) -> None:
     emit(f"{tag}_trajectories", len(demos))
     emit(f"{tag}_states", demos.total_states)
     times = []
@@ -119,7 +122,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int) -> None
         return
     settings = {"bandwidth": fs.metadata["bandwidth"], "density_space": fs.metadata["density_space"],
                 "aggregate": fs.metadata["aggregate"]}
-    truth = exact_labels(demos, settings)
+    truth = exact_labels(demos, settings, cache)
     approx = rank_candidates(demos, SelectionConfig(seed=0, **settings))
     truth_scores = f_statistics(approx.trajectory_features, truth).scores
     valid = np.isfinite(truth_scores)
@@ -138,20 +141,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rollout-seed", type=int, default=1000)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-exact", action="store_true", help="skip the (slow, cached) exact-KDE comparison")
+    parser.add_argument("--cache-dir", type=Path, default=CACHE, help="exact-KDE label cache (default: %(default)s)")
+    parser.add_argument("--shipped-dir", type=Path, default=None,
+                        help="folder of the shipped bags (default: the installation's bags/)")
     parser.add_argument("--tasks", default="cartpole,acrobot,acrobot500,cartpole_bag,acrobot_bag,pendulum_bag,"
                                            "invertedpendulum,reacher")
     args = parser.parse_args(argv)
     import torch
 
+    import feature4irl_ros
+
     torch.set_num_threads(1)
     makers = {"cartpole": cartpole, "acrobot": acrobot, "acrobot500": acrobot_random,
-              **{f"{env_id.split('-')[0].lower()}_bag": shipped(env_id) for env_id in shipped_tasks()}}
+              **{f"{env_id.split('-')[0].lower()}_bag": shipped(env_id, args.shipped_dir)
+                 for env_id in shipped_tasks()}}
     # a task without a rollout case (the MuJoCo robots) is benchmarked on its shipped bag under its own name
-    makers.update({tag: shipped(env_id) for env_id in shipped_tasks()
+    makers.update({tag: shipped(env_id, args.shipped_dir) for env_id in shipped_tasks()
                    if (tag := env_id.split("-")[0].lower()) not in makers})
+    emit("package", Path(feature4irl_ros.__file__).parent)
     emit("rollout_seed", args.rollout_seed)
     for tag in args.tasks.split(","):
-        bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats)
+        bench(tag, makers[tag](args.rollout_seed), exact=not args.no_exact, repeats=args.repeats,
+              cache=args.cache_dir)
     emit("peak_rss_mb", round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1))
     return 0
 
