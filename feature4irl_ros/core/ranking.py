@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 from sklearn.feature_selection import f_regression
+from threadpoolctl import threadpool_limits
 
 from feature4irl_ros.errors import InputError
 
@@ -90,22 +91,30 @@ def drop_redundant(ranking: Ranking, per_state: FloatArray, *, tolerance: float,
     def label(i: int) -> str:
         return names[i] if names else f"candidate {i}"
 
-    basis = [np.full(values.shape[0], 1.0 / np.sqrt(values.shape[0]))]
+    # A basis filled in place (re-stacking a list per candidate copies quadratically) and one BLAS
+    # thread: these matrix-vector products are small, and threaded ones ran 15x slower on a loaded
+    # 2-core machine (docs/selection.md).
+    basis = np.empty((len(ranking.order) + 1, values.shape[0]))
+    basis[0] = 1.0 / np.sqrt(values.shape[0])
+    m = 1
     kept: list[int] = []
     excluded = dict(ranking.excluded)
-    for index in ranking.order:
-        column = values[:, index]
-        centred = float(np.linalg.norm(column - column.mean()))
-        residual = column - np.stack(basis, axis=1) @ (np.stack(basis, axis=0) @ column)
-        residual -= np.stack(basis, axis=1) @ (np.stack(basis, axis=0) @ residual)  # second pass: round-off
-        norm = float(np.linalg.norm(residual))
-        if centred > 0 and norm <= tolerance * centred:
-            excluded[index] = f"redundant: a linear function of 1, {', '.join(label(i) for i in kept)} " \
-                              f"(residual {norm / centred:.1e} of its spread)"
-            LOG.info("excluding %s from the ranking: %s", label(index), excluded[index])
-            continue
-        kept.append(index)
-        basis.append(residual / norm)
+    with threadpool_limits(limits=1, user_api="blas"):
+        for index in ranking.order:
+            column = np.ascontiguousarray(values[:, index])
+            centred = float(np.linalg.norm(column - column.mean()))
+            q = basis[:m]
+            residual = column - (q @ column) @ q
+            residual -= (q @ residual) @ q  # second pass: round-off
+            norm = float(np.linalg.norm(residual))
+            if centred > 0 and norm <= tolerance * centred:
+                excluded[index] = f"redundant: a linear function of 1, {', '.join(label(i) for i in kept)} " \
+                                  f"(residual {norm / centred:.1e} of its spread)"
+                LOG.info("excluding %s from the ranking: %s", label(index), excluded[index])
+                continue
+            kept.append(index)
+            basis[m] = residual / norm
+            m += 1
     return Ranking(ranking.scores, tuple(kept), excluded)
 
 
