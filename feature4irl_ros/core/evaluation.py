@@ -12,14 +12,18 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import Demonstrations, Episode
 from feature4irl_ros.core.reward_wrapper import FeatureFunction
-from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.core.tasks import make_condition_env, task_settings
 from feature4irl_ros.errors import InputError
+
+if TYPE_CHECKING:
+    from feature4irl_ros.core.perturbation import Condition
 
 FloatArray = NDArray[np.float64]
 Policy = Callable[[FloatArray], NDArray[np.generic]]
@@ -66,20 +70,21 @@ def model_policy(model: object, *, deterministic: bool) -> Policy:
 
 
 def collect_episodes(policy: Policy, env_id: str, seeds: Sequence[int], *, n_parallel: int = 8,
-                     torch_seed: int | None = None) -> Demonstrations:
+                     torch_seed: int | None = None, condition: Condition | None = None) -> Demonstrations:
     """The one rollout loop: a full episode per reset seed, in the order of ``seeds``, ``n_parallel`` envs
     stepped as a batch (one policy call per step; a slot starts the next seed when its episode ends).
 
     ``torch_seed``: seeds stochastic SB3 actions in a forked torch generator (None: the caller's). Episodes
     hold every state including the final one, one action/reward per step and ``metadata``
     ``{"episode": i, "reset_seed": seeds[i]}``, the layout the bag reader produces from a recording.
+    ``condition``: run in changed dynamics / start states (None: the nominal env).
     """
     import torch
 
     if len(seeds) == 0:
         raise InputError("no seeds given: pass one reset seed per episode to collect")
     seeds = [int(seed) for seed in seeds]
-    envs = [make_env(env_id) for _ in range(max(1, min(int(n_parallel), len(seeds))))]
+    envs = [make_condition_env(env_id, condition) for _ in range(max(1, min(int(n_parallel), len(seeds))))]
     finished: dict[int, Episode] = {}
     # slot -> (episode index, states, actions, rewards)
     running: dict[int, tuple[int, list[FloatArray], list[FloatArray], list[float]]] = {}
@@ -154,11 +159,11 @@ class EvalResult:
 
 
 def evaluate_policy(policy: Policy, env_id: str, *, n_episodes: int = N_TEST_EPISODES,
-                    n_parallel: int = 10) -> tuple[EvalResult, Demonstrations]:
+                    n_parallel: int = 10, condition: Condition | None = None) -> tuple[EvalResult, Demonstrations]:
     """The one evaluator: ``policy`` with the TRUE env reward on the held-out test seeds
-    (:func:`eval_seeds`); returns and the episodes."""
+    (:func:`eval_seeds`), in ``condition`` (None: nominal); returns and the episodes."""
     seeds = eval_seeds(n_episodes)
-    episodes = collect_episodes(policy, env_id, seeds, n_parallel=n_parallel)
+    episodes = collect_episodes(policy, env_id, seeds, n_parallel=n_parallel, condition=condition)
     return EvalResult(episodes.true_returns(), tuple(seeds)), episodes
 
 

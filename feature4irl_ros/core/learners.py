@@ -11,7 +11,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
@@ -20,8 +20,11 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, LearnedRewardVecEnv
-from feature4irl_ros.core.tasks import make_env, task_settings
+from feature4irl_ros.core.tasks import make_condition_env, task_settings
 from feature4irl_ros.errors import InputError
+
+if TYPE_CHECKING:
+    from feature4irl_ros.core.perturbation import Condition
 
 ALGORITHMS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC}
 RETRAIN_MODES = ("warm", "fresh")
@@ -116,10 +119,16 @@ def check_algo_fits(config: LearnerConfig, action_space: gym.Space) -> None:
 
 
 def make_reward_venv(env_id: str, features: FeatureFunction, theta: np.ndarray, *, n_envs: int,
-                     normalize_reward: bool = True) -> LearnedRewardVecEnv:
-    """``n_envs`` in-process copies of ``env_id`` whose reward is the learned one (seed them with ``.seed``)."""
-    return LearnedRewardVecEnv(DummyVecEnv([lambda: make_env(env_id) for _ in range(n_envs)]), features, theta,
+                     normalize_reward: bool = True, condition: Condition | None = None) -> LearnedRewardVecEnv:
+    """``n_envs`` in-process copies of ``env_id`` (in ``condition``; None: nominal) whose reward is the
+    learned one (seed them with ``.seed``)."""
+    return LearnedRewardVecEnv(make_true_reward_venv(env_id, n_envs=n_envs, condition=condition), features, theta,
                                normalize=normalize_reward)
+
+
+def make_true_reward_venv(env_id: str, *, n_envs: int, condition: Condition | None = None) -> DummyVecEnv:
+    """``n_envs`` in-process copies of ``env_id`` in ``condition`` with the env's own reward (the ceiling's)."""
+    return DummyVecEnv([lambda: make_condition_env(env_id, condition) for _ in range(n_envs)])
 
 
 def build_learner(config: LearnerConfig, venv: VecEnv, *, seed: int) -> BaseAlgorithm:

@@ -11,11 +11,14 @@ import functools
 import json
 from collections.abc import Mapping
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 
 from feature4irl_ros.errors import InputError
+
+if TYPE_CHECKING:
+    from feature4irl_ros.core.perturbation import Condition
 
 
 @functools.cache
@@ -72,6 +75,14 @@ def make_perturbed_env(env_id: str, settings: Mapping[str, float], reset_noise: 
     if settings:
         apply_perturbations(env, settings, derived=table.get("derived"))
     return env
+
+
+def make_condition_env(env_id: str, condition: Condition | None = None) -> gym.Env:
+    """:func:`make_env` for ``condition`` None (the nominal env, untouched), else
+    :func:`make_perturbed_env` with the condition's settings and reset-noise factor."""
+    if condition is None:
+        return make_env(env_id)
+    return make_perturbed_env(env_id, condition.settings, condition.reset_noise)
 
 
 def task_settings(env_id: str) -> dict[str, Any]:
