@@ -92,6 +92,16 @@ def msg_dir() -> Path:
                   "to msg_defs/feature4irl_msgs/msg")
 
 
+def import_root() -> Path:
+    """The folder the running ``feature4irl_ros`` package is imported from (put on a Ray worker's
+    ``PYTHONPATH`` so it runs the same code as the driver, e.g. a git worktree's)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(PACKAGE)
+    locations = list(spec.submodule_search_locations or []) if spec is not None else []
+    return Path(locations[0]).resolve().parent if locations else work_dir()
+
+
 def work_dir() -> Path:
     """Where scratch output goes by default: the checkout for an editable install, else the current folder."""
     checkout = source_checkout()

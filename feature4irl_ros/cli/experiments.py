@@ -11,12 +11,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
 import platform
 import shutil
 import time
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,9 +22,10 @@ from typing import Any
 import numpy as np
 
 from feature4irl_ros import locate
+from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
 from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings, tasks_with
-from feature4irl_ros.errors import InputError, MissingFileError
+from feature4irl_ros.errors import MissingFileError
 
 METHODS = ("linear", "all", "random", "hand-picked", "proposed")
 
@@ -113,6 +112,7 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     from feature4irl_ros.core.baselines import baseline_feature_set
     from feature4irl_ros.core.evaluation import evaluate_policy, model_policy, wasserstein_2d
     from feature4irl_ros.core.maxent import MaxEntIRL
+    from feature4irl_ros.core.transfer import LearnedReward
 
     torch.set_num_threads(1)
     spec = RunSpec(**spec_dict)
@@ -124,6 +124,9 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
                     run_dir=Path(out_dir) / "runs" / spec.name)
     result = irl.run(resume=True)
     evaluation, episodes = evaluate_policy(model_policy(result.model, deterministic=True), spec.env_id)
+    best = next(h for h in result.history if h.epoch == result.best_epoch)
+    # the reward the returned policy was trained on, reusable without the run folder (feature4irl transfer)
+    reward = LearnedReward(features, best.theta_before, best.reward_scale)
     return {
         **dataclasses.asdict(spec),
         "features": list(features.names),
@@ -138,6 +141,8 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
         "irl_wall_s": result.wall_s,
         "wall_s": time.perf_counter() - start,
         "demo_episodes": len(demos),
+        "best_epoch": result.best_epoch,
+        "reward": reward.to_dict(),
         "config": config_record(spec),
     }
 
@@ -145,6 +150,7 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
 def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", workers: int | None = None,
              address: str | None = None, on_result: Callable[[dict[str, Any]], None] | None = None) -> list[dict]:
     """Runs every spec (skipping ones already in ``out/cells/``) and returns all results."""
+    check_backend(backend)
     cells = out / "cells"
     cells.mkdir(parents=True, exist_ok=True)
     results: list[dict[str, Any]] = []
@@ -165,45 +171,15 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
         if on_result is not None:
             on_result(result)
 
-    if backend == "ray":
-        for result in _run_on_ray(todo, out, address=address):
-            keep(result)
-    elif backend == "local":
-        n = workers or max(1, (os.cpu_count() or 1))
-        with ProcessPoolExecutor(max_workers=n) as pool:
-            futures = [pool.submit(run_one, dataclasses.asdict(spec), str(out)) for spec in todo]
-            for future in as_completed(futures):  # kept as each finishes: an interrupted grid loses none
-                keep(future.result())
-    else:
-        raise InputError(f"unknown backend '{backend}': choose local or ray")
+    jobs = [Job(spec.name, run_one, (dataclasses.asdict(spec), str(out))) for spec in todo]
+    for _, result in run_jobs(jobs, backend=backend, workers=workers, address=address):
+        keep(result)  # kept as each finishes: an interrupted grid loses none
     order = {spec.name: i for i, spec in enumerate(specs)}
     return sorted(results, key=lambda result: order[_spec_of(result).name])
 
 
 def _spec_of(result: dict[str, Any]) -> RunSpec:
     return RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec)})
-
-
-def _run_on_ray(specs: Sequence[RunSpec], out: Path, *, address: str | None) -> Iterator[dict[str, Any]]:
-    """Results in the order the runs finish (each is kept at once, so an interrupted grid loses none)."""
-    try:
-        import ray
-    except ImportError as error:
-        raise InputError("the ray backend needs Ray: .venv/bin/pip install -r requirements/requirements-ray.txt") \
-            from error
-    started_here = not ray.is_initialized()
-    if started_here:
-        ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                 runtime_env={"env_vars": {"PYTHONPATH": str(locate.work_dir())}})
-    try:
-        remote = ray.remote(num_cpus=1)(run_one)
-        pending = [remote.remote(dataclasses.asdict(spec), str(out)) for spec in specs]
-        while pending:
-            finished, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(finished[0])
-    finally:
-        if started_here:
-            ray.shutdown()
 
 
 def summarise(results: Sequence[dict[str, Any]]) -> dict[str, dict[str, dict[str, float]]]:
