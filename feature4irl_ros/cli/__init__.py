@@ -20,6 +20,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "feature4irl_ros.cli.record",
     "feature4irl_ros.cli.train_expert",
     "feature4irl_ros.cli.experiments",
+    "feature4irl_ros.cli.transfer",
 )
 
 

@@ -1,0 +1,185 @@
+"""The cells of ``feature4irl transfer``: what each one runs (in a worker process) and what it stores.
+
+- ``random``, ``expert``: a policy as-is in one condition (the normalisation's floor and the expert);
+  seed-independent (random actions come from seed 0, the expert acts deterministically), so one cell
+  per condition;
+- ``irl``: one MaxEnt IRL run per (task, seed) on the shipped nominal bag with the proposed features
+  (the experiments grid's cell, ``experiments.run_one``); stores the features and θ;
+- ``ours``: a fresh learner retrained B steps in one condition on the ``irl`` cell's reward (waits on it);
+- ``ceiling``: the same learner, seed and B on the true reward;
+- ``bc``, ``gail``, ``airl``: imitation's methods in the peer venv (``transfer_peers``), one
+  cell per (task, method, seed) covering every condition.
+
+Every cell returns ``{"cell", "name", "env_id", "method", "seed", "conditions": {name: record},
+"config", "wall_s", ...}``, a record being :func:`feature4irl_ros.core.transfer.evaluation_record`'s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from feature4irl_ros import locate
+from feature4irl_ros.cli.experiments import RunSpec, config_matches, config_record
+from feature4irl_ros.core.tasks import task_settings
+from feature4irl_ros.errors import InputError, MissingFileError
+
+REFERENCES = ("random", "expert")
+RETRAINED = ("ours", "ceiling")
+PEERS = ("bc", "gail", "airl")
+METHODS = (*REFERENCES, *RETRAINED, *PEERS)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One unit of the study. ``conditions``: ``Condition.to_dict()`` of each condition it evaluates
+    (one for reference and retrain cells, all for peer cells, none for ``irl``)."""
+
+    env_id: str
+    method: str
+    seed: int
+    conditions: tuple[dict[str, Any], ...] = ()
+    retrain_steps: int = 0
+    irl_budget: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        where = f"-{self.conditions[0]['name']}" if len(self.conditions) == 1 else ""
+        return f"{self.env_id}-{self.method}{where}-seed{self.seed}"
+
+    @property
+    def irl_cell(self) -> Cell:
+        """The ``irl`` cell whose reward an ``ours`` cell retrains on."""
+        return Cell(self.env_id, "irl", self.seed, irl_budget=self.irl_budget)
+
+    def irl_spec(self) -> RunSpec:
+        return RunSpec(self.env_id, "proposed", self.seed, **self.irl_budget)
+
+    def to_dict(self) -> dict[str, Any]:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Cell:
+        return cls(**{**data, "conditions": tuple(data.get("conditions", ()))})
+
+
+def learner_config(env_id: str) -> Any:
+    """The task table's ``irl`` learner (algo, hyperparameters): the retrained learner of ours and the ceiling."""
+    from feature4irl_ros.core.learners import LearnerConfig
+
+    return LearnerConfig.from_task(env_id)
+
+
+def cell_config(cell: Cell) -> dict[str, Any]:
+    """What a cached cell must still match to be reused (the cell itself and the settings it ran with)."""
+    config: dict[str, Any] = {"cell": cell.to_dict()}
+    if cell.method == "irl":
+        config.update(config_record(cell.irl_spec()))
+    elif cell.method in (*RETRAINED, "airl"):
+        config["learner"] = learner_config(cell.env_id).to_dict()
+    if cell.method == "ours":
+        config["reward"] = config_record(cell.irl_spec())
+    return json.loads(json.dumps(config))
+
+
+def cached(cell: Cell, cells_dir: Path) -> dict[str, Any] | None:
+    """The stored result of ``cell`` when it exists and its config still matches, else None."""
+    path = cells_dir / f"{cell.name}.json"
+    if not path.is_file():
+        return None
+    result: dict[str, Any] = json.loads(path.read_text())
+    return result if config_matches(result.get("config"), cell_config(cell)) else None
+
+
+def _conditions(cell: Cell) -> list[Any]:
+    from feature4irl_ros.core.perturbation import Condition
+
+    return [Condition.from_dict(c) for c in cell.conditions]
+
+
+def _result(cell: Cell, start: float, conditions: dict[str, dict[str, Any]], **extra: Any) -> dict[str, Any]:
+    return {"cell": cell.to_dict(), "name": cell.name, "env_id": cell.env_id, "method": cell.method,
+            "seed": cell.seed, "conditions": conditions, **extra, "config": cell_config(cell),
+            "wall_s": time.perf_counter() - start}
+
+
+def expert_policy(env_id: str) -> Any:
+    """The shipped expert's deterministic policy (its SHA-256 checked against the manifest)."""
+    from functools import partial
+
+    from feature4irl_ros.core.experts import ExpertPolicy
+
+    directory = locate.expert_dir(env_id)
+    if not (directory / "policy.zip").is_file():
+        raise MissingFileError(f"no shipped expert for {env_id} in {directory}: train one with "
+                               f"`feature4irl train-expert --env {env_id}`")
+    manifest = json.loads((locate.shipped_dir() / "manifest.json").read_text()).get(env_id, {})
+    policy = ExpertPolicy.load(directory / "policy.zip", algo=task_settings(env_id)["expert"]["algo"],
+                               expected_sha256=manifest.get("expert_sha256"))
+    return partial(policy.act, deterministic=True)
+
+
+def run_reference(cell_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
+    """``random`` or ``expert`` as-is in the cell's condition."""
+    import torch
+
+    from feature4irl_ros.core.transfer import evaluate_in, random_policy
+
+    torch.set_num_threads(1)
+    cell, start = Cell.from_dict(cell_dict), time.perf_counter()
+    (condition,) = _conditions(cell)
+    policy = random_policy(cell.env_id, cell.seed) if cell.method == "random" else expert_policy(cell.env_id)
+    return _result(cell, start, {condition.name: evaluate_in(policy, cell.env_id, condition)})
+
+
+def run_irl(cell_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
+    """The reward of ``ours``: the experiments grid's proposed-features cell on the nominal shipped bag."""
+    from feature4irl_ros.cli.experiments import run_one
+
+    cell, start = Cell.from_dict(cell_dict), time.perf_counter()
+    grid = run_one(dataclasses.asdict(cell.irl_spec()), out_dir)
+    keep = ("features", "feature_set_id", "reward", "best_epoch", "epoch_returns", "env_steps", "irl_wall_s",
+            "demo_episodes", "true_return_mean", "true_return_std", "test_seeds")
+    return _result(cell, start, {}, irl={key: grid[key] for key in keep})
+
+
+def run_retrain(cell_dict: dict[str, Any], out_dir: str, irl_result: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``ours`` (on ``irl_result``'s reward) or ``ceiling`` (true reward) in the cell's condition."""
+    from feature4irl_ros.core.transfer import LearnedReward, retrain
+
+    cell, start = Cell.from_dict(cell_dict), time.perf_counter()
+    (condition,) = _conditions(cell)
+    reward = None
+    if cell.method == "ours":
+        if irl_result is None:
+            raise ValueError("an ours cell needs its irl cell's result")
+        reward = LearnedReward.from_dict(irl_result["irl"]["reward"])
+    record = retrain(cell.env_id, learner_config(cell.env_id), steps=cell.retrain_steps, seed=cell.seed,
+                     condition=condition, reward=reward)
+    extra = {"reward": reward.to_dict()} if reward is not None else {}
+    return _result(cell, start, {condition.name: record}, **extra)
+
+
+def make_cells(env_id: str, methods: Sequence[str], seeds: Sequence[int], conditions: Sequence[Any], *,
+               retrain_steps: int, irl_budget: dict[str, Any]) -> list[Cell]:
+    """Every cell of one task: references per condition, irl per seed, retrains per (seed, condition),
+    peers per seed."""
+    unknown = sorted(set(methods) - set(METHODS))
+    if unknown:
+        raise InputError(f"unknown method(s) {unknown}: choose from {', '.join(METHODS)}")
+    every = tuple(c.to_dict() for c in conditions)
+    cells = [Cell(env_id, method, 0, (c,)) for method in REFERENCES if method in methods for c in every]
+    for seed in seeds:
+        if "ours" in methods:
+            cells.append(Cell(env_id, "irl", seed, irl_budget=dict(irl_budget)))
+        cells += [Cell(env_id, method, seed, (c,), retrain_steps=retrain_steps,
+                       irl_budget=dict(irl_budget) if method == "ours" else {})
+                  for method in RETRAINED if method in methods for c in every]
+        cells += [Cell(env_id, method, seed, every, retrain_steps=retrain_steps)
+                  for method in PEERS if method in methods]
+    return cells

@@ -1,0 +1,156 @@
+"""``feature4irl transfer``: a tiny CartPole study end to end and its resume, the up-front errors, the
+cells, the job runner's dependencies, and a two-node Ray cluster on 127.0.0.1."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from feature4irl_ros.cli import main
+from feature4irl_ros.cli.backend import Job, run_jobs
+from feature4irl_ros.cli.transfer_cells import make_cells
+from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, peers_python
+from feature4irl_ros.cli.transfer_report import summarise
+from feature4irl_ros.core.perturbation import Condition, PerturbationError
+from feature4irl_ros.core.transfer import conditions_of, expert_drop, normalised_score
+
+TINY = ["--env", "CartPole-v1", "--perturb", "length=0.75", "--seeds", "0", "--budget", "1024",
+        "--irl-epochs", "1", "--irl-steps", "512", "--workers", "2"]
+
+
+def _ran(out: Path) -> dict[str, float]:
+    return {p.name: p.stat().st_mtime_ns for p in (out / "cells").iterdir()}
+
+
+@pytest.mark.slow
+def test_a_tiny_study_writes_every_number_and_a_rerun_reuses_its_cells(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "study"
+    assert main(["transfer", *TINY, "--methods", "ours", "ceiling", "--out", str(out)]) == 0
+    first = _ran(out)
+    assert len(first) == 9  # random, expert × 2 conditions; irl; ours, ceiling × 2 conditions
+    saved = json.loads((out / "results.json").read_text())
+    assert saved["complete"] and {"torch", "gymnasium", "stable_baselines3"} <= set(saved["versions"])
+    assert saved["settings"]["CartPole-v1"]["retrain_steps"] == 1024
+    for cell in saved["cells"]:
+        assert cell["seed"] == 0 and cell["wall_s"] > 0 and cell["ran_on"]["host"]
+        for record in cell["conditions"].values():
+            assert record["test_seeds"] == list(range(1_000_000, 1_000_010)) and len(record["returns"]) == 10
+    by_name = {cell["name"]: cell for cell in saved["cells"]}
+    irl = by_name["CartPole-v1-irl-seed0"]["irl"]
+    assert irl["reward"]["features"]["selected_indices"] and len(irl["reward"]["theta"]) == len(irl["features"]) + 1
+    ours = by_name["CartPole-v1-ours-length=0.75-seed0"]
+    assert ours["reward"] == irl["reward"] and ours["conditions"]["length=0.75"]["env_steps"] >= 1024
+    summary = saved["summary"]["CartPole-v1"]
+    assert list(summary) == ["nominal", "length=0.75"]
+    assert summary["nominal"]["methods"]["expert"]["normalised"] == pytest.approx(1.0)
+    assert summary["length=0.75"]["expert_hurt"]  # the shipped expert: 500 → 29 (docs/transfer.md)
+    assert "| ours |" in (out / "table.md").read_text() and (out / "transfer.png").stat().st_size > 0
+    capsys.readouterr()
+    assert main(["transfer", *TINY, "--methods", "ours", "ceiling", "--out", str(out)]) == 0
+    assert "9 cells reused, 0 to run" in capsys.readouterr().out
+    assert _ran(out) == first  # nothing retrained, no cell rewritten
+
+
+def test_an_unknown_key_fails_before_any_work_and_lists_the_valid_keys(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "never"
+    assert main(["transfer", "--env", "Pendulum-v1", "--perturb", "mass=2", "--out", str(out)]) == 2
+    error = capsys.readouterr().err
+    assert "unknown perturbation key 'mass'" in error and "m, max_speed, max_torque" in error
+    assert not out.exists()
+
+
+def test_a_value_that_breaks_the_env_is_refused_up_front() -> None:
+    from feature4irl_ros.cli.transfer import check_conditions
+
+    with pytest.raises(PerturbationError, match="breaks the env"):
+        check_conditions("Pendulum-v1", [Condition({"m": 1.5}), Condition({"l": 0.0})])
+
+
+def test_peer_methods_without_the_peer_venv_name_the_setup_command(tmp_path: Path, monkeypatch, capsys) -> None:
+    monkeypatch.setenv("FEATURE4IRL_PEERS_PYTHON", str(tmp_path / "no-venv" / "python"))
+    with pytest.raises(PeerVenvMissingError, match=r"bash tools/setup_peers\.sh"):
+        peers_python()
+    out = tmp_path / "never"
+    assert main(["transfer", "--env", "CartPole-v1", "--methods", "gail", "--out", str(out)]) == 2
+    assert "bash tools/setup_peers.sh" in capsys.readouterr().err and not out.exists()
+
+
+def test_the_default_methods_leave_the_peers_out_without_their_venv(tmp_path: Path, monkeypatch) -> None:
+    from feature4irl_ros.cli.transfer import choose_methods
+
+    monkeypatch.setenv("FEATURE4IRL_PEERS_PYTHON", str(tmp_path / "python"))
+    methods, python, note = choose_methods(None, None)
+    assert methods == ["random", "expert", "ours", "ceiling"] and python is None and "setup_peers" in note
+    (tmp_path / "python").write_text("")
+    assert choose_methods(None, None)[0][-3:] == ["bc", "gail", "airl"]
+
+
+def test_cells_cover_each_method_condition_and_seed_once() -> None:
+    conditions = conditions_of([{"perturb": {"m": 1.5}}, {"reset_noise": 2.0}, {"perturb": {"m": 1.5}}])
+    assert [c.name for c in conditions] == ["nominal", "m=1.5", "reset_noise=2"]
+    cells = make_cells("Pendulum-v1", ["random", "expert", "ours", "ceiling", "gail"], [0, 1], conditions,
+                       retrain_steps=100, irl_budget={"epochs": 1, "timesteps_per_epoch": 10})
+    names = [cell.name for cell in cells]
+    assert len(names) == len(set(names)) == 3 * 2 + 2 * (1 + 3 * 2 + 1)
+    ours = next(cell for cell in cells if cell.method == "ours")
+    assert ours.irl_cell.name == "Pendulum-v1-irl-seed0" and ours.irl_cell.name in names
+    gail = [cell for cell in cells if cell.method == "gail"]
+    assert [len(cell.conditions) for cell in gail] == [3, 3]
+
+
+def test_scores_and_drops() -> None:
+    assert normalised_score(-143.0, -1200.0, -143.0) == pytest.approx(1.0)
+    assert normalised_score(-1200.0, -1200.0, -143.0) == pytest.approx(0.0)
+    assert expert_drop(500.0, 400.0) == pytest.approx(0.2) and expert_drop(-143.0, -241.0) == pytest.approx(98 / 143)
+    rows = [{"env_id": "E", "method": m, "seed": s, "cell": {"conditions": [{"name": c}]},
+             "conditions": {c: {"return_mean": v, "env_steps": 0}}}
+            for m, s, c, v in [("random", 0, "nominal", 0.0), ("random", 0, "x=1", 10.0),
+                               ("expert", 0, "nominal", 100.0), ("expert", 0, "x=1", 70.0),
+                               ("ours", 0, "x=1", 50.0), ("ours", 1, "x=1", 70.0)]]
+    table = summarise(rows)["E"]
+    assert table["x=1"]["methods"]["ours"]["mean"] == 60.0 and table["x=1"]["methods"]["ours"]["n"] == 2
+    assert table["x=1"]["methods"]["ours"]["normalised"] == pytest.approx(50 / 90)
+    assert table["x=1"]["expert_hurt"] and not table["nominal"]["expert_hurt"]
+
+
+def _square(x: int) -> dict[str, int]:
+    return {"value": x * x}
+
+
+def _plus(x: int, before: dict[str, int]) -> dict[str, int]:
+    return {"value": before["value"] + x}
+
+
+def test_a_job_starts_after_the_job_it_waits_on_and_gets_its_result() -> None:
+    jobs = [Job("b", _plus, (1,), after="a"), Job("a", _square, (3,)), Job("c", _plus, (5,), after="known")]
+    results = dict(run_jobs(jobs, workers=2, done={"known": {"value": 100}}))
+    assert {k: v["value"] for k, v in results.items()} == {"a": 9, "b": 10, "c": 105}
+    assert all(v["ran_on"]["pid"] != os.getpid() for v in results.values())
+
+
+@pytest.mark.slow
+def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="install the extra: bash tools/setup.sh --extras ray")
+    import ray
+    from ray.cluster_utils import Cluster
+
+    cluster = Cluster(initialize_head=True, enable_token_auth=False,
+                      head_node_args={"num_cpus": 1, "node_ip_address": "127.0.0.1", "include_dashboard": False})
+    try:
+        cluster.add_node(num_cpus=1, node_ip_address="127.0.0.1")
+        cluster.wait_for_nodes()
+        out = tmp_path / "ray"
+        # expert + random over the task table's CartPole conditions (nominal + 3): 8 one-CPU cells
+        assert main(["transfer", "--env", "CartPole-v1", "--methods", "expert", "--seeds", "0",
+                     "--backend", "ray", "--address", cluster.address, "--out", str(out)]) == 0
+        cells = json.loads((out / "results.json").read_text())["cells"]
+        assert len(cells) == 8
+        nodes = {cell["ran_on"]["ray_node_id"] for cell in cells}
+        assert nodes == {node.node_id for node in cluster.list_all_nodes()}
+    finally:
+        if ray.is_initialized():
+            ray.shutdown()
+        cluster.shutdown()
