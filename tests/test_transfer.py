@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+from feature4irl_ros import locate
 from feature4irl_ros.cli import main
 from feature4irl_ros.cli.backend import Job, run_jobs
 from feature4irl_ros.cli.transfer_cells import make_cells
@@ -134,7 +137,6 @@ def test_a_job_starts_after_the_job_it_waits_on_and_gets_its_result() -> None:
 @pytest.mark.slow
 def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="install the extra: bash tools/setup.sh --extras ray")
-    import ray
     from ray.cluster_utils import Cluster
 
     cluster = Cluster(initialize_head=True, enable_token_auth=False,
@@ -143,14 +145,19 @@ def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) 
         cluster.add_node(num_cpus=1, node_ip_address="127.0.0.1")
         cluster.wait_for_nodes()
         out = tmp_path / "ray"
+        # The driver is a separate process, as a user's would be. Ray resolves a 127.0.0.1 address to the
+        # machine's IP before connecting, where nodes bound to 127.0.0.1 do not listen; with its multi-node
+        # flag off (a Linux driver needs no more of it) it keeps the loopback address.
+        env = {**os.environ, "RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER": "0", "RAY_AUTH_MODE": "disabled"}
         # expert + random over the task table's CartPole conditions (nominal + 3): 8 one-CPU cells
-        assert main(["transfer", "--env", "CartPole-v1", "--methods", "expert", "--seeds", "0",
-                     "--backend", "ray", "--address", cluster.address, "--out", str(out)]) == 0
+        done = subprocess.run([sys.executable, "-m", "feature4irl_ros.cli", "transfer", "--env", "CartPole-v1",
+                               "--methods", "expert", "--seeds", "0", "--backend", "ray", "--address", cluster.address,
+                               "--out", str(out)], env=env, cwd=locate.import_root(), capture_output=True, text=True,
+                              timeout=600, check=False)
+        assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
         cells = json.loads((out / "results.json").read_text())["cells"]
         assert len(cells) == 8
         nodes = {cell["ran_on"]["ray_node_id"] for cell in cells}
         assert nodes == {node.node_id for node in cluster.list_all_nodes()}
     finally:
-        if ray.is_initialized():
-            ray.shutdown()
         cluster.shutdown()
