@@ -94,7 +94,11 @@ def _on_pool(jobs: Sequence[Job], known: dict[str, dict[str, Any]], *,
                 key = running.pop(future)
                 known[key] = future.result()
                 yield key, known[key]
-    finally:  # an interrupted study keeps what finished; queued jobs are dropped
+    except KeyboardInterrupt:  # what finished is kept by the caller; running cells are lost, so stop them now
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.terminate()
+        raise
+    finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
