@@ -59,6 +59,7 @@ from imitation.data.types import Trajectory
 from imitation.data.wrappers import RolloutInfoWrapper
 from imitation.rewards.reward_nets import BasicRewardNet, BasicShapedRewardNet
 from imitation.rewards.reward_wrapper import RewardVecEnvWrapper
+from imitation.util import logger as imitation_logger
 from imitation.util.networks import RunningNorm
 from imitation.util.util import make_vec_env
 from stable_baselines3 import PPO
@@ -79,6 +80,7 @@ TEST_EPISODES = 10
 FORMAT = "feature4irl-imitation-v1"  # feature4irl_ros.bags.export.FORMAT
 PROGRESS_S = 30.0
 GEN_GAMMA = 0.95
+GEN_N_STEPS, GEN_N_ENVS = 256, 8  # one round of imitation's trainers: 2048 env steps
 
 
 def load_trajectories(path: Path) -> tuple[str, list[Trajectory]]:
@@ -177,10 +179,15 @@ class _ProgressCallback(BaseCallback):
         return True
 
 
+def _quiet_logger() -> imitation_logger.HierarchicalLogger:
+    """imitation's logger without its stdout tables: they would drown the ``name=value`` lines."""
+    return imitation_logger.configure(format_strs=[])
+
+
 def run_bc(env_id: str, trajectories: list[Trajectory], rng: np.random.Generator) -> tuple[Any, dict[str, Any]]:
     env = gym.make(env_id)
     trainer = bc.BC(observation_space=env.observation_space, action_space=env.action_space,
-                    demonstrations=trajectories, rng=rng, device="cpu")
+                    demonstrations=trajectories, rng=rng, device="cpu", custom_logger=_quiet_logger())
     epochs = iter(range(1, 11))
     progress = _Progress("bc")
     trainer.train(n_epochs=10, progress_bar=False, on_epoch_end=lambda: progress.tick(lambda: f"epoch={next(epochs)}"))
@@ -190,9 +197,9 @@ def run_bc(env_id: str, trajectories: list[Trajectory], rng: np.random.Generator
 
 def run_adversarial(method: str, env_id: str, trajectories: list[Trajectory], seed: int, rng: np.random.Generator,
                     *, steps: int, eval_every: int, threshold: float) -> tuple[AdversarialTrainer, dict[str, Any]]:
-    venv = make_vec_env(env_id, rng=rng, n_envs=8, post_wrappers=[lambda env, _: RolloutInfoWrapper(env)])
-    learner = PPO("MlpPolicy", venv, batch_size=64, learning_rate=4e-4, gamma=GEN_GAMMA, n_epochs=5, n_steps=256,
-                  seed=seed, device="cpu", verbose=0)
+    venv = make_vec_env(env_id, rng=rng, n_envs=GEN_N_ENVS, post_wrappers=[lambda env, _: RolloutInfoWrapper(env)])
+    learner = PPO("MlpPolicy", venv, batch_size=64, learning_rate=4e-4, gamma=GEN_GAMMA, n_epochs=5,
+                  n_steps=GEN_N_STEPS, seed=seed, device="cpu", verbose=0)
     reward_net: BasicRewardNet | BasicShapedRewardNet
     if method == "gail":
         reward_net = BasicRewardNet(venv.observation_space, venv.action_space, normalize_input_layer=RunningNorm)
@@ -202,12 +209,13 @@ def run_adversarial(method: str, env_id: str, trajectories: list[Trajectory], se
     trainer_class = GAIL if method == "gail" else AIRL
     trainer = trainer_class(demonstrations=trajectories, demo_batch_size=1024, gen_replay_buffer_capacity=512,
                             n_disc_updates_per_round=8, venv=venv, gen_algo=learner, reward_net=reward_net,
-                            allow_variable_horizon=True, init_tensorboard=False)
+                            allow_variable_horizon=True, init_tensorboard=False, custom_logger=_quiet_logger())
     curve: list[tuple[int, float]] = []
     reached, returns = None, []
     progress = _Progress(method)
-    while learner.num_timesteps < steps:
-        trainer.train(min(eval_every, steps - learner.num_timesteps),
+    round_steps = learner.n_steps * venv.num_envs  # imitation trains whole rounds only
+    while steps - learner.num_timesteps >= round_steps:
+        trainer.train(max(round_steps, min(eval_every, steps - learner.num_timesteps)),
                       callback=lambda _: progress.tick(lambda: f"env_steps={learner.num_timesteps}"))
         returns = evaluate(learner, env_id)
         curve.append((int(learner.num_timesteps), float(np.mean(returns))))
@@ -248,6 +256,9 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     if conditions and args.method == "airl" and (args.retrain_steps is None or args.retrain_steps < 1):
         raise InputError("--method airl with --conditions retrains a learner in each condition: "
                          "give its budget with --retrain-steps B (env steps, the same B as ours)")
+    if args.method != "bc" and args.steps < GEN_N_STEPS * GEN_N_ENVS:
+        raise InputError(f"--steps {args.steps}: GAIL/AIRL train whole rounds of {GEN_N_STEPS * GEN_N_ENVS} env steps; "
+                         "give at least one")
     table_threshold = task_settings(env_id).get("threshold")
     threshold = args.threshold if args.threshold is not None else table_threshold
     if threshold is None:
@@ -281,7 +292,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         print(f"progress condition={name} return={results[name]['return_mean']:.1f}", flush=True)
     settings = {"threshold": threshold if math.isfinite(threshold) else None, "steps": args.steps,
                 "eval_every": args.eval_every, "retrain_steps": args.retrain_steps,
-                "generator": {"algo": "ppo", "gamma": GEN_GAMMA, "n_envs": 8},
+                "generator": {"algo": "ppo", "gamma": GEN_GAMMA, "n_envs": GEN_N_ENVS, "n_steps": GEN_N_STEPS},
                 "retrain_learner": learner_config.to_dict() if learner_config is not None else None}
     return {"env_id": env_id, "method": args.method, "seed": args.seed, "demos": len(trajectories),
             "train": {key: train[key] for key in ("env_steps", "env_steps_to_threshold", "wall_s", "curve")}
