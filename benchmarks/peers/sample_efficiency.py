@@ -1,0 +1,210 @@
+"""Env steps to the task threshold: ours (MaxEnt IRL, proposed features) against GAIL, in one run.
+
+Runs in the main venv; GAIL runs in the peer venv through ``run_peers.py --method gail`` (a
+subprocess), on the same shipped bag's demonstrations (exported with ``export_imitation``). Example::
+
+    .venv/bin/python benchmarks/peers/sample_efficiency.py --tasks CartPole-v1 --seeds 0 \\
+        --max-env-steps 200000 --out results/peers-2026-12-16/sample_efficiency.json
+
+Both sides count every env step they take while learning and stop at the first held-out evaluation
+(10 deterministic episodes on the test seeds ``1_000_000 + i``, true reward) whose mean reaches the
+task table's ``threshold``, or at the cap. Ours: the task table's IRL settings and the ``full``
+grid's timesteps per epoch; its env steps are the learner's plus the 20 rollouts per epoch that
+estimate the feature expectations; evaluated once per epoch (``stop_rel_gap``/``max_wall_s`` off, so
+only the threshold or the cap ends it). GAIL: ``run_peers.py``'s stated settings, evaluated every
+``--eval-every`` generator env steps. A side that does not reach the threshold reports ``not reached``
+and its cap. Prints ``name=value`` lines (``<tag>_ours_env_steps_to_threshold``,
+``<tag>_gail_env_steps_to_threshold``, ``<tag>_steps_ratio_ours_over_gail``, wall times, seeds, budgets).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import re
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+REPO = Path(__file__).resolve().parents[2]
+PEERS_SCRIPT = Path(__file__).resolve().parent / "run_peers.py"
+DEFAULT_TASKS = ("CartPole-v1", "Acrobot-v1", "Pendulum-v1")
+NOT_REACHED = "not reached"
+
+
+def tag(env_id: str) -> str:
+    """``CartPole-v1`` -> ``cartpole``: the prefix of a task's printed figures."""
+    return re.sub(r"[^a-z0-9]+", "", env_id.split("-v")[0].lower())
+
+
+def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
+    """The shipped bag's demonstrations, and their imitation export at ``out``."""
+    import gymnasium as gym
+
+    from feature4irl_ros.bags.export import export_imitation
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.cli.experiments import shipped_bag
+    from feature4irl_ros.core.tasks import make_env
+
+    demos = read_demonstrations(shipped_bag(env_id))
+    env = make_env(env_id)
+    discrete = isinstance(env.action_space, gym.spaces.Discrete)
+    env.close()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    export_imitation(demos, out, discrete_actions=discrete)
+    return demos, out
+
+
+def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float) -> dict[str, Any]:
+    """MaxEnt IRL with the proposed features until the per-epoch held-out return reaches ``threshold``."""
+    import torch
+
+    from feature4irl_ros.cli.experiments import grid_budget
+    from feature4irl_ros.core.baselines import baseline_feature_set
+    from feature4irl_ros.core.learners import LearnerConfig
+    from feature4irl_ros.core.maxent import EpochStats, IrlConfig, MaxEntIRL
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    features = baseline_feature_set("proposed", env_id, demos=demos, seed=seed)
+    selection_s = time.perf_counter() - start
+    per_epoch = int(grid_budget(env_id, quick=False)["timesteps_per_epoch"])
+    irl = IrlConfig.from_task(env_id, epochs=max(1, math.ceil(cap / per_epoch)), num_rollouts=20, eval_episodes=10,
+                              stop_rel_gap=None, max_wall_s=None)
+    learner = LearnerConfig.from_task(env_id, timesteps_per_epoch=per_epoch)
+    stop = threading.Event()
+    curve: list[tuple[int, float]] = []
+    reached: list[int] = []
+
+    def on_epoch(stats: EpochStats) -> None:
+        curve.append((stats.env_steps, stats.eval_return_mean))
+        print(f"progress ours {env_id} seed={seed} epoch={stats.epoch} env_steps={stats.env_steps} "
+              f"return={stats.eval_return_mean:.1f} wall_s={stats.wall_s:.0f}", flush=True)
+        if stats.eval_return_mean >= threshold:
+            reached.append(stats.env_steps)
+        if reached or stats.env_steps >= cap:
+            stop.set()
+
+    irl_start = time.perf_counter()
+    MaxEntIRL(env_id, features, demos, seed=seed, irl=irl, learner=learner, on_epoch=on_epoch, stop=stop).run()
+    return {"env_steps_to_threshold": reached[0] if reached else None, "env_steps": curve[-1][0] if curve else 0,
+            "cap": cap, "curve": curve, "features": list(features.names), "timesteps_per_epoch": per_epoch,
+            "selection_wall_s": round(selection_s, 1), "irl_wall_s": round(time.perf_counter() - irl_start, 1),
+            "wall_s": round(time.perf_counter() - start, 1)}
+
+
+def run_gail(peers_python: Path, demos_file: Path, seed: int, *, cap: int, eval_every: int,
+             out: Path) -> dict[str, Any]:
+    """``run_peers.py --method gail`` in the peer venv; its progress lines are passed through."""
+    command = [str(peers_python), str(PEERS_SCRIPT), "--demos", str(demos_file), "--method", "gail",
+               "--seed", str(seed), "--steps", str(cap), "--eval-every", str(eval_every), "--out", str(out)]
+    start = time.perf_counter()
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    tail: list[str] = []
+    assert process.stdout is not None
+    for line in process.stdout:
+        tail = [*tail, line.rstrip()][-20:]
+        if line.startswith("progress"):
+            print(f"progress gail seed={seed} {line[len('progress '):].rstrip()}", flush=True)
+    if process.wait() != 0:
+        raise SystemExit(f"run_peers.py failed (exit {process.returncode}): {' '.join(command)}\n" + "\n".join(tail))
+    result = json.loads(out.read_text())
+    return {"env_steps_to_threshold": result["train"]["env_steps_to_threshold"],
+            "env_steps": result["train"]["env_steps"], "cap": cap, "eval_every": eval_every,
+            "curve": result["train"]["curve"], "train_wall_s": result["train"]["wall_s"],
+            "wall_s": round(time.perf_counter() - start, 1), "versions": result["versions"], "command": command}
+
+
+def summary(values: Sequence[int | None], cap: int) -> str | float:
+    """Mean over seeds when every seed reached the threshold, else ``not reached (cap N, k/n seeds)``."""
+    missing = sum(v is None for v in values)
+    if missing:
+        return f"{NOT_REACHED} (cap {cap}, {missing}/{len(values)} seeds)"
+    return float(sum(v for v in values if v is not None) / len(values))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--tasks", nargs="+", default=list(DEFAULT_TASKS))
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0])
+    parser.add_argument("--max-env-steps", type=int, default=200_000, help="cap of env steps for both sides")
+    parser.add_argument("--ours-max-env-steps", type=int, default=None, help="ours' cap (default --max-env-steps)")
+    parser.add_argument("--gail-max-env-steps", type=int, default=None, help="GAIL's cap (default --max-env-steps)")
+    parser.add_argument("--eval-every", type=int, default=8192, help="GAIL: generator env steps between evaluations")
+    parser.add_argument("--peers-python", type=Path, default=REPO / ".venv-peers" / "bin" / "python")
+    parser.add_argument("--work", type=Path, default=REPO / "build" / "peers", help="exports and GAIL's R.json")
+    parser.add_argument("--out", type=Path, default=None, help="write every figure as JSON here")
+    args = parser.parse_args(argv)
+    if not args.peers_python.exists():
+        print(f"error: no peer venv at {args.peers_python}: build it with `bash tools/setup_peers.sh` "
+              "or pass --peers-python", file=sys.stderr)
+        return 2
+    from feature4irl_ros.core.tasks import task_settings
+    from feature4irl_ros.errors import InputError
+
+    ours_cap = args.ours_max_env_steps or args.max_env_steps
+    gail_cap = args.gail_max_env_steps or args.max_env_steps
+    record: dict[str, Any] = {"command": [sys.executable, *sys.argv], "seeds": args.seeds,
+                              "budgets": {"ours_max_env_steps": ours_cap, "gail_max_env_steps": gail_cap,
+                                          "gail_eval_every": args.eval_every},
+                              "machine": {"cpus": os.cpu_count(), "load_1m_start": os.getloadavg()[0],
+                                          "platform": platform.platform()}, "tasks": {}}
+    start = time.perf_counter()
+    lines: dict[str, Any] = {"seeds": ",".join(map(str, args.seeds)), "ours_max_env_steps": ours_cap,
+                             "gail_max_env_steps": gail_cap, "gail_eval_every": args.eval_every}
+    try:
+        for env_id in args.tasks:
+            threshold = task_settings(env_id).get("threshold")
+            if threshold is None:
+                raise InputError(f"{env_id} has no threshold in the task table (data/tasks.json)")
+            demos, demos_file = export_demos(env_id, args.work / f"{env_id}.npz")
+            runs = {}
+            for seed in args.seeds:
+                ours = run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold))
+                gail = run_gail(args.peers_python, demos_file, seed, cap=gail_cap, eval_every=args.eval_every,
+                                out=args.work / f"gail-{env_id}-seed{seed}.json")
+                runs[seed] = {"ours": ours, "gail": gail}
+                t = f"{tag(env_id)}_seed{seed}"
+                for side, run, cap in (("ours", ours, ours_cap), ("gail", gail, gail_cap)):
+                    steps = run["env_steps_to_threshold"]
+                    lines[f"{t}_{side}_env_steps_to_threshold"] = steps if steps is not None \
+                        else f"{NOT_REACHED} (cap {cap})"
+                    lines[f"{t}_{side}_wall_s"] = run["wall_s"]
+            t = tag(env_id)
+            ours_mean = summary([r["ours"]["env_steps_to_threshold"] for r in runs.values()], ours_cap)
+            gail_mean = summary([r["gail"]["env_steps_to_threshold"] for r in runs.values()], gail_cap)
+            missing = [side for side, mean in (("ours", ours_mean), ("gail", gail_mean)) if not isinstance(mean, float)]
+            ratio = ours_mean / gail_mean if isinstance(ours_mean, float) and isinstance(gail_mean, float) \
+                else f"n/a ({' and '.join(missing)} {NOT_REACHED})"
+            lines.update({f"{t}_threshold": threshold, f"{t}_demo_episodes": len(demos),
+                          f"{t}_ours_env_steps_to_threshold": ours_mean, f"{t}_gail_env_steps_to_threshold": gail_mean,
+                          f"{t}_steps_ratio_ours_over_gail": round(ratio, 3) if isinstance(ratio, float) else ratio})
+            record["tasks"][env_id] = {"threshold": threshold, "demo_episodes": len(demos), "runs": runs,
+                                       "ours_env_steps_to_threshold": ours_mean,
+                                       "gail_env_steps_to_threshold": gail_mean, "steps_ratio_ours_over_gail": ratio}
+    except InputError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    record["machine"]["load_1m_end"] = os.getloadavg()[0]
+    lines.update({"wall_s": round(time.perf_counter() - start, 1),
+                  "load_1m_start": record["machine"]["load_1m_start"], "load_1m_end": record["machine"]["load_1m_end"],
+                  "cpus": os.cpu_count()})
+    record["wall_s"] = lines["wall_s"]
+    for key, value in lines.items():
+        print(f"{key}={value}")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(record, indent=2) + "\n")
+        print(f"out={args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
