@@ -64,3 +64,31 @@ def test_the_peer_venv_loads_the_export_as_imitation_trajectories(tmp_path: Path
     demos = read_demonstrations(BAG)
     assert done.stdout.split() == ["Acrobot-v1", str(len(demos)),
                                    str(sum(e.length - 1 for e in demos)), "Trajectory"]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not PEERS_PYTHON.exists(), reason="the peer venv is optional: bash tools/setup_peers.sh")
+def test_the_peer_script_keeps_the_transfer_contract(tmp_path: Path) -> None:
+    demos, conditions, out = tmp_path / "acrobot.npz", tmp_path / "conditions.json", tmp_path / "airl.json"
+    export_imitation(read_demonstrations(BAG), demos, discrete_actions=True)
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "peers" / "run_peers.py"
+    entries = [{"name": "nominal", "perturb": {}, "reset_noise": 1.0},
+               {"name": "LINK_MASS_2=1.5", "perturb": {"LINK_MASS_2": 1.5}, "reset_noise": 2.0}]
+    conditions.write_text(json.dumps({"env_id": "Acrobot-v1", "conditions": entries}))
+    command = [str(PEERS_PYTHON), str(script), "--demos", str(demos), "--method", "airl", "--seed", "0",
+               "--conditions", str(conditions), "--steps", "2048", "--eval-every", "2048", "--retrain-steps", "512"]
+    done = subprocess.run([*command, "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    result = json.loads(out.read_text())
+    assert set(result) >= {"env_id", "method", "seed", "demos", "train", "conditions", "versions"}
+    assert result["versions"]["imitation"] == "1.0.1" and result["train"]["env_steps"] == 2048
+    assert list(result["conditions"]) == ["nominal", "LINK_MASS_2=1.5"]
+    for cell in result["conditions"].values():
+        assert len(cell["returns"]) == 10 and cell["test_seeds"][0] == 1_000_000
+        assert cell["retrain_steps"] >= 512 and cell["return_mean"] == pytest.approx(np.mean(cell["returns"]))
+
+    entries[1]["perturb"] = {"LINK_MASS_9": 1.5}
+    conditions.write_text(json.dumps({"env_id": "Acrobot-v1", "conditions": entries}))
+    refused = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 2 and "unknown perturbation key 'LINK_MASS_9'" in refused.stderr
+    assert "Traceback" not in refused.stderr and "LINK_MASS_2" in refused.stderr
