@@ -34,6 +34,8 @@ from pathlib import Path
 from typing import Any
 
 REPO = Path(__file__).resolve().parents[2]
+if str(REPO) not in sys.path:  # this checkout's package, also where the venv's editable install is another's
+    sys.path.insert(0, str(REPO))
 PEERS_SCRIPT = Path(__file__).resolve().parent / "run_peers.py"
 DEFAULT_TASKS = ("CartPole-v1", "Acrobot-v1", "Pendulum-v1")
 NOT_REACHED = "not reached"
