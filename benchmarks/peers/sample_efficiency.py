@@ -124,6 +124,15 @@ def run_gail(peers_python: Path, demos_file: Path, seed: int, *, cap: int, eval_
             "wall_s": round(time.perf_counter() - start, 1), "versions": result["versions"], "command": command}
 
 
+def versions() -> dict[str, str]:
+    """Versions of the main venv's learning stack (GAIL's own are in each of its runs)."""
+    from importlib import metadata
+
+    packages = ("feature4irl_ros", "gymnasium", "stable_baselines3", "torch", "numpy")
+    return {name: metadata.version(name.replace("_", "-")) for name in packages} | {
+        "python": platform.python_version()}
+
+
 def summary(values: Sequence[int | None], cap: int) -> str | float:
     """Mean over seeds when every seed reached the threshold, else ``not reached (cap N, k/n seeds)``."""
     missing = sum(v is None for v in values)
@@ -157,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
                               "budgets": {"ours_max_env_steps": ours_cap, "gail_max_env_steps": gail_cap,
                                           "gail_eval_every": args.eval_every},
                               "machine": {"cpus": os.cpu_count(), "load_1m_start": os.getloadavg()[0],
-                                          "platform": platform.platform()}, "tasks": {}}
+                                          "platform": platform.platform()}, "versions": versions(), "tasks": {}}
     start = time.perf_counter()
     lines: dict[str, Any] = {"seeds": ",".join(map(str, args.seeds)), "ours_max_env_steps": ours_cap,
                              "gail_max_env_steps": gail_cap, "gail_eval_every": args.eval_every}
