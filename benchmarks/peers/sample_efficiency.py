@@ -138,7 +138,7 @@ def summary(values: Sequence[int | None], cap: int) -> str | float:
     missing = sum(v is None for v in values)
     if missing:
         return f"{NOT_REACHED} (cap {cap}, {missing}/{len(values)} seeds)"
-    return float(sum(v for v in values if v is not None) / len(values))
+    return round(float(sum(v for v in values if v is not None) / len(values)), 1)
 
 
 def main(argv: list[str] | None = None) -> int:

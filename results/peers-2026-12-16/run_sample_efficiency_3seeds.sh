@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Sample efficiency, ours against GAIL, CartPole-v1 and Acrobot-v1, seeds 0 1 2, in one run (from the repo root).
+set -euo pipefail
+R=results/peers-2026-12-16
+nice -n 10 .venv/bin/python benchmarks/peers/sample_efficiency.py --tasks CartPole-v1 Acrobot-v1 --seeds 0 1 2 \
+  --max-env-steps 200000 --eval-every 8192 --out $R/sample_efficiency-3seeds.json \
+  2> $R/sample_efficiency-3seeds.stderr.txt | tee $R/sample_efficiency-3seeds.txt
