@@ -56,6 +56,10 @@ def test_a_tiny_study_writes_every_number_and_a_rerun_reuses_its_cells(tmp_path:
     assert main(["transfer", *TINY, "--methods", "ours", "ceiling", "--out", str(out)]) == 0
     assert "9 cells reused, 0 to run" in capsys.readouterr().out
     assert _ran(out) == first  # nothing retrained, no cell rewritten
+    # a run of other methods into the same folder reports the earlier cells too
+    assert main(["transfer", *TINY, "--methods", "random", "expert", "--out", str(out)]) == 0
+    again = json.loads((out / "results.json").read_text())
+    assert sorted(c["name"] for c in again["cells"]) == sorted(c["name"] for c in saved["cells"])
 
 
 def test_an_unknown_key_fails_before_any_work_and_lists_the_valid_keys(tmp_path: Path, capsys) -> None:

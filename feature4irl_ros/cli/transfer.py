@@ -177,6 +177,7 @@ def _run(args: argparse.Namespace) -> int:
     def write(complete: bool) -> None:
         order = {cell.name: i for i, cell in enumerate(cells)}
         rows = sorted((r for r in results.values() if r["name"] in order), key=lambda r: order[r["name"]])
+        rows += earlier_cells(cells_dir, settings, skip=set(order))
         write_results(rows, out, label=f"transfer study, seeds {', '.join(map(str, seeds))}"
                       + ("" if complete else " (PARTIAL: interrupted)"),
                       command="feature4irl " + " ".join(sys.argv[1:]), complete=complete,
@@ -197,6 +198,21 @@ def _run(args: argparse.Namespace) -> int:
     write(complete=True)
     print((out / "table.md").read_text())
     return 0
+
+
+def earlier_cells(cells_dir: Path, settings: dict[str, Any], *, skip: set[str]) -> list[dict[str, Any]]:
+    """Finished cells of these tasks from earlier runs into the same folder (other methods or seeds) whose
+    settings still match and whose conditions are this run's: the report covers everything done so far."""
+    rows = []
+    for path in sorted(cells_dir.glob("*.json")):
+        data = json.loads(path.read_text())
+        if data.get("name") in skip or data.get("env_id") not in settings or "cell" not in data:
+            continue
+        known = {c.name for c in settings[data["env_id"]]["conditions"]}
+        cell = Cell.from_dict(data["cell"])
+        if {c["name"] for c in cell.conditions} <= known and cached(cell, cells_dir) is not None:
+            rows.append(data)
+    return rows
 
 
 def _job(cell: Cell, out: str, python: str | None) -> Job:
