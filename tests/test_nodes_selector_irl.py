@@ -79,19 +79,24 @@ def test_params_file_is_read_and_validated(tmp_path: Path) -> None:
     assert result.returncode == 2 and "invalid parameter 'degree'" in text, text
 
 
-def test_selector_k_rule_parameter_reaches_the_selection(tmp_path: Path) -> None:
-    """-p k_rule:=cv selects by cross-validation (recorded in the FeatureSet); an unknown rule is refused."""
-    out = tmp_path / "fs.json"
-    selector = start_node("selector", [f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=cv", f"output_json:={out}"],
-                          tmp_path / "selector.log")
+def _select(tmp_path: Path, out: Path, *params: str, timeout: float = 120) -> str:
+    """Runs the selector until it writes ``out``; returns its log (asserting a clean exit)."""
+    selector = start_node("selector", [*params, f"output_json:={out}"], tmp_path / "selector.log")
     try:
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + timeout
         while not out.exists() and selector.poll() is None and time.monotonic() < deadline:
             time.sleep(0.2)
     finally:
         rc = stop(selector)
     log = (tmp_path / "selector.log").read_text()
     assert rc == 0, log
+    return log
+
+
+def test_selector_k_rule_parameter_reaches_the_selection(tmp_path: Path) -> None:
+    """-p k_rule:=cv selects by cross-validation (recorded in the FeatureSet); an unknown rule is refused."""
+    out = tmp_path / "fs.json"
+    log = _select(tmp_path, out, f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=cv")
     assert json.loads(out.read_text())["selection_rule"] == "cv", log
     assert "selected (cv)" in log
     bad = _run("selector", f"bags:=['{BAGS / 'Acrobot-v1'}']", "k_rule:=knee")
@@ -106,16 +111,7 @@ def test_selector_state_entries_keep_joints_the_env_does_not_observe_out(tmp_pat
     observed = task_settings("HalfCheetah-v5")["state_names"]
     out = tmp_path / "fs.json"
     entries = "state_entries:=[" + ",".join(f"'{name}'" for name in observed) + "]"
-    selector = start_node("selector", [f"bags:=['{BAGS / 'HalfCheetah-v5'}']", "state_topic:=/joint_states", entries,
-                                       f"output_json:={out}"], tmp_path / "selector.log")
-    try:
-        deadline = time.monotonic() + 120
-        while not out.exists() and selector.poll() is None and time.monotonic() < deadline:
-            time.sleep(0.2)
-    finally:
-        rc = stop(selector)
-    log = (tmp_path / "selector.log").read_text()
-    assert rc == 0, log
+    log = _select(tmp_path, out, f"bags:=['{BAGS / 'HalfCheetah-v5'}']", "state_topic:=/joint_states", entries)
     chosen = json.loads(out.read_text())
     assert chosen["state_names"] == observed, log  # 17 entries: the joint state's 18 less rootx.position
     assert f"candidates from {len(observed)} of the state entries" in log
