@@ -106,3 +106,20 @@ def test_the_normalised_score_puts_random_at_0_and_the_expert_at_1() -> None:
     assert table["CartPole-v1"]["proposed"]["normalised"] == pytest.approx(1.0)
     assert "| CartPole-v1 | 0.00 (1e+03 steps, 5 s) | — | — | — | 1.00 (1e+03 steps, 5 s) |" in \
         markdown_table(table, label="test")
+
+
+def test_earlier_cells_of_the_same_tasks_join_the_table_while_their_config_matches(tmp_path: Path) -> None:
+    import dataclasses
+
+    from feature4irl_ros.cli.experiments import earlier_cells
+
+    (tmp_path / "cells").mkdir()
+    specs = [RunSpec("CartPole-v1", "linear", 1, **TINY), RunSpec("CartPole-v1", "all", 0, **TINY),
+             RunSpec("Acrobot-v1", "linear", 0, **TINY), RunSpec("CartPole-v1", "random", 0, **TINY)]
+    for spec in specs:
+        cell = {**dataclasses.asdict(spec), "config": config_record(spec)}
+        if spec.method == "random":  # the task table changed since this cell ran
+            cell["config"]["irl"]["epochs"] = 99
+        (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
+    rows = earlier_cells(tmp_path, ["CartPole-v1"], skip={"CartPole-v1-all-seed0"})
+    assert [(r["method"], r["seed"]) for r in rows] == [("linear", 1)]

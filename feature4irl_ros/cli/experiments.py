@@ -321,6 +321,19 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
     plot_figures(results, out)
 
 
+def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str]) -> list[dict[str, Any]]:
+    """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
+    whose config still matches the task table: the table covers everything run so far."""
+    rows = []
+    for path in sorted((out / "cells").glob("*.json")):
+        result = json.loads(path.read_text())
+        if result.get("env_id") not in tasks or path.stem in skip:
+            continue
+        if config_matches(result.get("config"), config_record(_spec_of(result))):
+            rows.append(result)
+    return rows
+
+
 def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, float]]:
     """Random-policy and expert returns per task, kept in ``out/references.json`` once measured."""
     path = out / "references.json"
@@ -370,6 +383,7 @@ def _run(args: argparse.Namespace) -> int:
               f"W2d {result['wasserstein_2d']:.3f}  {result['wall_s']:.0f} s", flush=True)
 
     results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report)
+    results += earlier_cells(out, tasks, skip={spec.name for spec in specs})
     budgets = "; ".join(f"{t} {b['epochs']} epochs × {b['timesteps_per_epoch']} steps, stop at rel. gap "
                         f"{b['stop_rel_gap']}, ≤ {b['max_wall_s']} s" for t in tasks
                         for b in [grid_budget(t, quick=quick)])
