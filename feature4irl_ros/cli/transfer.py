@@ -178,7 +178,8 @@ def _run(args: argparse.Namespace) -> int:
         order = {cell.name: i for i, cell in enumerate(cells)}
         rows = sorted((r for r in results.values() if r["name"] in order), key=lambda r: order[r["name"]])
         rows += earlier_cells(cells_dir, settings, skip=set(order))
-        write_results(rows, out, label=f"transfer study, seeds {', '.join(map(str, seeds))}"
+        ran = sorted({int(r["seed"]) for r in rows if r["method"] not in ("random", "expert")}) or seeds
+        write_results(rows, out, label=f"transfer study, seeds {', '.join(map(str, ran))} (n per method below)"
                       + ("" if complete else " (PARTIAL: interrupted)"),
                       command="feature4irl " + " ".join(sys.argv[1:]), complete=complete,
                       settings={env: {**entry, "conditions": [c.to_dict() for c in entry["conditions"]],
