@@ -190,18 +190,10 @@ def _spec_of(result: dict[str, Any]) -> RunSpec:
 def reference_returns(env_id: str) -> dict[str, float]:
     """Mean true returns of a random policy (seed 0) and of the shipped expert on the test seeds: the 0
     and 1 of the normalised score."""
-    import json as json_module
-
     from feature4irl_ros.core.evaluation import evaluate_policy, random_policy
-    from feature4irl_ros.core.experts import ExpertPolicy
+    from feature4irl_ros.core.experts import shipped_expert
 
-    folder = locate.expert_dir(env_id)
-    if not (folder / "stats.json").exists():
-        raise MissingFileError(f"no shipped expert for {env_id} in {folder}: train one with "
-                               f"`feature4irl train-expert --env {env_id}`")
-    stats = json_module.loads((folder / "stats.json").read_text())
-    expert = ExpertPolicy.load(folder / "policy.zip", algo=stats["algo"],
-                               expected_sha256=stats.get("sha256", {}).get("policy.zip"))
+    expert = shipped_expert(env_id)
     random_result, _ = evaluate_policy(random_policy(env_id, 0), env_id)
     expert_result, _ = evaluate_policy(lambda obs: expert.act(obs, deterministic=True), env_id)
     return {"random": random_result.mean, "expert": expert_result.mean}

@@ -24,10 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from feature4irl_ros import locate
 from feature4irl_ros.cli.experiments import RunSpec, config_matches, config_record
-from feature4irl_ros.core.tasks import task_settings
-from feature4irl_ros.errors import InputError, MissingFileError
+from feature4irl_ros.errors import InputError
 
 REFERENCES = ("random", "expert")
 RETRAINED = ("ours", "ceiling")
@@ -109,19 +107,12 @@ def _result(cell: Cell, start: float, conditions: dict[str, dict[str, Any]], **e
 
 
 def expert_policy(env_id: str) -> Any:
-    """The shipped expert's deterministic policy (its SHA-256 checked against the manifest)."""
+    """The shipped expert's deterministic policy."""
     from functools import partial
 
-    from feature4irl_ros.core.experts import ExpertPolicy
+    from feature4irl_ros.core.experts import shipped_expert
 
-    directory = locate.expert_dir(env_id)
-    if not (directory / "policy.zip").is_file():
-        raise MissingFileError(f"no shipped expert for {env_id} in {directory}: train one with "
-                               f"`feature4irl train-expert --env {env_id}`")
-    manifest = json.loads((locate.shipped_dir() / "manifest.json").read_text()).get(env_id, {})
-    policy = ExpertPolicy.load(directory / "policy.zip", algo=task_settings(env_id)["expert"]["algo"],
-                               expected_sha256=manifest.get("expert_sha256"))
-    return partial(policy.act, deterministic=True)
+    return partial(shipped_expert(env_id).act, deterministic=True)
 
 
 def run_reference(cell_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:

@@ -278,6 +278,21 @@ def evaluate_expert(policy: ExpertPolicy, env_id: str, *, n_episodes: int = 100)
     return result.returns
 
 
+def shipped_expert(env_id: str) -> ExpertPolicy:
+    """The shipped expert of ``env_id`` (``bags/experts/<env_id>/``), its SHA-256 checked against its
+    ``stats.json`` before anything is unpickled."""
+    from feature4irl_ros.errors import MissingFileError
+    from feature4irl_ros.locate import expert_dir
+
+    folder = expert_dir(env_id)
+    if not (folder / "stats.json").is_file():
+        raise MissingFileError(f"no shipped expert for {env_id} in {folder}: train one with "
+                               f"`feature4irl train-expert --env {env_id}`")
+    stats = json.loads((folder / "stats.json").read_text())
+    return ExpertPolicy.load(folder / "policy.zip", algo=stats["algo"],
+                             expected_sha256=stats.get("sha256", {}).get("policy.zip"))
+
+
 def expert_cache_dir() -> Path:
     """``.cache/experts`` of the working folder (the checkout for an editable install); gitignored."""
     from feature4irl_ros.locate import work_dir
