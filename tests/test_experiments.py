@@ -128,18 +128,23 @@ def test_the_normalised_score_puts_random_at_0_and_the_expert_at_1() -> None:
 def test_earlier_cells_of_the_same_tasks_join_the_table_while_their_config_matches(tmp_path: Path) -> None:
     import dataclasses
 
-    from feature4irl_ros.cli.experiments import earlier_cells
+    from feature4irl_ros.cli.experiments import CellFeatures, earlier_cells
 
     (tmp_path / "cells").mkdir()
     specs = [RunSpec("CartPole-v1", "linear", 1, **TINY), RunSpec("CartPole-v1", "all", 0, **TINY),
-             RunSpec("Acrobot-v1", "linear", 0, **TINY), RunSpec("CartPole-v1", "random", 0, **TINY)]
+             RunSpec("Acrobot-v1", "linear", 0, **TINY), RunSpec("CartPole-v1", "random", 0, **TINY),
+             RunSpec("CartPole-v1", "proposed", 0, **TINY), RunSpec("CartPole-v1", "proposed", 1, **TINY)]
+    features = CellFeatures()
     for spec in specs:
-        cell = {**dataclasses.asdict(spec), "config": config_record(spec)}
+        cell = {**dataclasses.asdict(spec), "config": config_record(spec), "features": features(spec)}
         if spec.method == "random":  # the task table changed since this cell ran
             cell["config"]["irl"]["epochs"] = 99
+        if spec.seed == 1 and spec.method == "proposed":  # the selection gives another set today
+            cell["features"] = ["s0"]
         (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
     rows = earlier_cells(tmp_path, ["CartPole-v1"], skip={"CartPole-v1-all-seed0"})
-    assert [(r["method"], r["seed"]) for r in rows] == [("linear", 1)]
+    assert [(r["method"], r["seed"]) for r in rows] == [("linear", 1), ("proposed", 0)]
+    assert features(specs[4]) == ["s0*s2", "s2^2", "s1^2", "s1*s3"]  # the shipped bag's proposed set
 
 
 def test_the_table_heading_names_every_seed_its_rows_hold() -> None:

@@ -148,6 +148,19 @@ def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
     assert ",".join(select_features(demos).names) == SHIPPED_SELECTED[env_id]
 
 
+def test_the_hopper_bag_takes_the_exact_kde_and_selects_the_same_set_on_every_seed() -> None:
+    """25 episodes, 11,316 states: below ``exact_up_to``, so no seeded reference subset moves the ranking
+    (the approximation's F-ranking agreed with the exact one to only 0.91-0.96, docs/selection.md)."""
+    from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.locate import shipped_bag
+
+    demos = read_demonstrations(shipped_bag("Hopper-v5"))
+    assert demos.total_states <= (SelectionConfig.exact_up_to or 0)
+    sets = [select_features(demos, SelectionConfig(seed=seed)) for seed in (0, 1)]
+    assert [fs.names for fs in sets] == [("s3*s8", "s0*s5")] * 2  # leg·thigh velocity, height·forward speed
+    assert sets[0].metadata["n_reference"] == demos.total_states == sets[0].metadata["n_scored_states"]
+
+
 def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:
     demos = planted_demos()
     with caplog.at_level(logging.INFO, logger="feature4irl_ros.core.ranking"):

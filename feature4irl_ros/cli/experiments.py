@@ -110,6 +110,39 @@ def config_matches(stored: dict[str, Any] | None, current: dict[str, Any]) -> bo
     return matches_with_defaults(stored, current, {**defaults, "reward": defaults})
 
 
+class CellFeatures:
+    """The feature names each cell would run with today (each bag read and each selection run once).
+
+    A stored cell is reused only while its ``features`` equal these: a change of the selection's
+    defaults (e.g. ``exact_up_to``) changes a proposed set without touching the IRL and learner configs.
+    """
+
+    def __init__(self) -> None:
+        self._demos: dict[str, Any] = {}
+        self._names: dict[tuple[str, str, int], list[str]] = {}
+
+    def __call__(self, spec: RunSpec) -> list[str]:
+        from feature4irl_ros.bags.reader import read_demonstrations
+        from feature4irl_ros.core.baselines import baseline_feature_set
+
+        key = (spec.env_id, spec.method, spec.seed)
+        if key not in self._names:
+            if spec.env_id not in self._demos:
+                self._demos[spec.env_id] = read_demonstrations(shipped_bag(spec.env_id))
+            features = baseline_feature_set(spec.method, spec.env_id, demos=self._demos[spec.env_id], seed=spec.seed)
+            self._names[key] = list(features.names)
+        return self._names[key]
+
+
+def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) -> str | None:
+    """Why a stored cell no longer answers ``spec`` (other IRL/learner config or feature names), or None."""
+    if not config_matches(cached.get("config"), config_record(spec)):
+        return "its IRL or learner settings differ from the task table's"
+    if cached.get("features") != features(spec):
+        return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
+    return None
+
+
 def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """Runs one grid cell (in a worker process): IRL, then true-reward evaluation on the test seeds."""
     import torch
@@ -170,13 +203,16 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
     cells.mkdir(parents=True, exist_ok=True)
     results: list[dict[str, Any]] = []
     todo = []
+    features = CellFeatures()
     for spec in specs:
         done = cells / f"{spec.name}.json"
         cached = json.loads(done.read_text()) if done.exists() else None
-        if cached is not None and config_matches(cached.get("config"), config_record(spec)):
+        reason = None if cached is None else stale_reason(cached, spec, features)
+        if cached is not None and reason is None:
             results.append(cached)
         else:
-            if cached is not None:  # the task table changed since: its old checkpoints cannot be resumed
+            if cached is not None:  # the task table or the selection changed since: its checkpoints are stale
+                print(f"[experiments] {spec.name}: running it again, {reason}", flush=True)
                 shutil.rmtree(out / "runs" / spec.name, ignore_errors=True)
             todo.append(spec)
 
@@ -325,14 +361,19 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
 
 def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str]) -> list[dict[str, Any]]:
     """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
-    whose config still matches the task table: the table covers everything run so far."""
+    whose config and features are still current: the table covers everything run so far."""
     rows = []
+    features = CellFeatures()
     for path in sorted((out / "cells").glob("*.json")):
         result = json.loads(path.read_text())
         if result.get("env_id") not in tasks or path.stem in skip:
             continue
-        if config_matches(result.get("config"), config_record(_spec_of(result))):
+        reason = stale_reason(result, _spec_of(result), features)
+        if reason is None:
             rows.append(result)
+        else:
+            print(f"[experiments] {path.name} left out of the table ({reason}): run it again to include it",
+                  flush=True)
     return rows
 
 

@@ -85,7 +85,7 @@ class SelectionConfig:
     aggregate: str = "mean"
     n_reference: int | None = 2000
     max_scored_states: int | None = 20000
-    exact_up_to: int | None = 10000
+    exact_up_to: int | None = 12000
     k: int | None = None
     k_rule: str = "elbow"
     max_k: int | None = None

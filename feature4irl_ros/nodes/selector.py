@@ -18,6 +18,7 @@ from feature4irl_msgs.msg import EnvState
 from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
 from rclpy.parameter import Parameter
 
+from feature4irl_ros.core.selection import SelectionConfig
 from feature4irl_ros.nodes.params import ParameterError, ParamSpec, declare_validated
 from feature4irl_ros.nodes.qos import FEATURE_SET_TOPIC, LATCHED_QOS, STATE_QOS, STATE_TOPIC
 from feature4irl_ros.nodes.runner import JobNode, run_node
@@ -40,8 +41,12 @@ PARAMS = (
     ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
     ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
     ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
-    ParamSpec("redundancy_tolerance", 0.01, "drop a candidate that is a linear function of the constant and "
-              "better-ranked kept candidates up to this relative residual (0 = keep every candidate)",
+    ParamSpec("exact_up_to", SelectionConfig.exact_up_to or 0, "exact KDE (every state a reference) for bags of "
+              "at most this many states; larger bags use the seeded approximation (0 = always approximate)",
+              minimum=0),
+    ParamSpec("redundancy_tolerance", SelectionConfig.redundancy_tolerance or 0.0, "drop a candidate that is a "
+              "linear function of the constant and better-ranked kept candidates up to this relative residual"
+              " (0 = keep every candidate)",
               minimum=0.0, maximum=0.99),
     ParamSpec("seed", 0, "seed of every random choice of the selection", minimum=0),
     ParamSpec("output_json", "", "write the FeatureSet here too ('' = do not write)"),
@@ -111,7 +116,7 @@ class SelectorNode(JobNode):
         return Demonstrations(tuple(episodes), env_id=env_id)
 
     def _select(self, demos: Any) -> None:
-        from feature4irl_ros.core.selection import SelectionConfig, select_features
+        from feature4irl_ros.core.selection import select_features
         from feature4irl_ros.core.state_map import restrict_to_entries
         from feature4irl_ros.msgs.conversions import feature_set_to_msg
 
@@ -124,6 +129,7 @@ class SelectorNode(JobNode):
         config = SelectionConfig(k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
                                  include_constant=p["include_constant"], seed=p["seed"],
                                  redundancy_tolerance=p["redundancy_tolerance"] or None,
+                                 exact_up_to=p["exact_up_to"] or None,
                                  **({"bandwidth": p["bandwidth"]} if p["bandwidth"] else {}))
         feature_set = select_features(demos, config, env_id=p["env_id"] or demos.env_id)
         self.feature_set = feature_set
