@@ -53,10 +53,11 @@ class _Graph:
             self.executor.spin_once(timeout_sec=0.05)
         return condition()
 
-    def act(self, state: Any, value: float) -> None:
+    def act(self, state: Any, value: float | list[float]) -> None:
         from feature4irl_msgs.msg import Action
 
-        self.action_pub.publish(Action(episode=state.episode, step=state.step, data=[value]))
+        data = list(value) if isinstance(value, list) else [value]
+        self.action_pub.publish(Action(episode=state.episode, step=state.step, data=data))
 
     def drive_until_exit(self, sim: subprocess.Popen[bytes], timeout: float) -> tuple[bool, set[tuple[int, int]]]:
         """Answers every new non-terminal state with action 1.0, like an expert, until ``sim`` exits.
@@ -360,9 +361,20 @@ def test_learned_reward_follows_feature_set_and_weights(tmp_path: Path, rclpy_co
     assert rc == 0, log.read_text()
 
 
+# (env, state size, state features, action feature names as the irl node writes them, action sent)
+ACTION_FEATURE_CASES = [
+    ("Pendulum-v1", 3, ["s0", "s2^2"], ["a0^2"], [1.5]),
+    # a MuJoCo robot: the a_j² features carry the joint each actuator drives (core/joint_state.actuated_joints)
+    ("Reacher-v5", 10, ["s0", "s8^2"], ["joint0.effort^2", "joint1.effort^2"], [0.5, -0.25]),
+]
+
+
 @pytest.mark.slow
-def test_learned_reward_charges_the_action_when_the_weights_have_action_features(tmp_path: Path,
-                                                                                 rclpy_context: Any) -> None:
+@pytest.mark.parametrize(("env_id", "state_dim", "state_features", "action_names", "action"), ACTION_FEATURE_CASES,
+                         ids=[case[0] for case in ACTION_FEATURE_CASES])
+def test_learned_reward_charges_the_action_when_the_weights_have_action_features(
+        tmp_path: Path, rclpy_context: Any, env_id: str, state_dim: int, state_features: list[str],
+        action_names: list[str], action: list[float]) -> None:
     from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
     from feature4irl_msgs.msg import RewardWeights
 
@@ -372,23 +384,25 @@ def test_learned_reward_charges_the_action_when_the_weights_have_action_features
 
     graph = _Graph(rclpy_context)
     log = tmp_path / "simulator.log"
-    sim = _start("simulator", ["seed:=5", "env_id:=Pendulum-v1"], log)
+    sim = _start("simulator", ["seed:=5", f"env_id:={env_id}"], log)
     try:
         assert graph.spin_until(lambda: bool(graph.states), 60), log.read_text()
-        fs = FeatureSet.from_names(["s0", "s2^2"], state_dim=3, env_id="Pendulum-v1")
-        theta = [0.5, -0.1, -0.7, 0.25]  # s0, s2^2, a0^2, 1 as the irl node names them
+        fs = FeatureSet.from_names(state_features, state_dim=state_dim, env_id=env_id)
+        state_theta, action_theta, constant = [0.5, -0.1], [-0.7, -0.3][:len(action)], 0.25
         graph.node.create_publisher(FeatureSetMsg, "/irl/feature_set", LATCHED_QOS).publish(feature_set_to_msg(fs))
         graph.node.create_publisher(RewardWeights, "/irl/reward_weights", LATCHED_QOS).publish(
-            RewardWeights(feature_set_id=fs.id, env_id="Pendulum-v1", feature_names=[*fs.names, "a0^2", "1"],
-                          weights=theta, epoch=2))
+            RewardWeights(feature_set_id=fs.id, env_id=env_id, feature_names=[*fs.names, *action_names, "1"],
+                          weights=[*state_theta, *action_theta, constant], epoch=2))
         assert graph.spin_until(lambda: "learned reward from epoch 2" in log.read_text(), 30), log.read_text()
         count = len(graph.states)
-        graph.act(graph.states[-1], 1.5)
+        graph.act(graph.states[-1], action)
         assert graph.spin_until(lambda: len(graph.states) > count, 30)
         state = graph.states[-1]
         s = np.asarray(state.observation)
-        assert list(state.action) == [1.5]
-        assert state.learned_reward == pytest.approx(0.5 * s[0] - 0.1 * s[2] ** 2 - 0.7 * 1.5 ** 2 + 0.25, rel=1e-12)
+        assert list(state.action) == action
+        expected = (float(fs(s[None, :])[0] @ np.asarray(state_theta))
+                    + sum(w * a ** 2 for w, a in zip(action_theta, action, strict=True)) + constant)
+        assert state.learned_reward == pytest.approx(expected, rel=1e-12)
     finally:
         rc = _stop(sim)
         graph.close()
