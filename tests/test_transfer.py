@@ -4,9 +4,11 @@ cells, the job runner's dependencies, and a two-node Ray cluster on 127.0.0.1.""
 from __future__ import annotations
 
 import json
+import multiprocessing
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -133,6 +135,26 @@ def _plus(x: int, before: dict[str, int]) -> dict[str, int]:
     return {"value": before["value"] + x}
 
 
+def _sleep(seconds: float) -> dict[str, float]:
+    time.sleep(seconds)
+    return {"slept": seconds}
+
+
+def test_a_caller_interrupted_between_results_does_not_wait_for_the_running_jobs() -> None:
+    """Ctrl-C while the caller stores a result closes the generator at its yield: the pool's running
+    workers are stopped then, not waited for (a transfer study hung > 120 s this way under load)."""
+    jobs = [Job("quick", _sleep, (0.0,)), Job("slow", _sleep, (60.0,))]
+    results = run_jobs(jobs, workers=2)
+    key, _ = next(results)
+    assert key == "quick"
+    slow_workers = [p.pid for p in multiprocessing.active_children()]
+    assert slow_workers
+    start = time.monotonic()
+    results.close()  # what the interpreter does to the generator when the caller's loop raises
+    assert time.monotonic() - start < 15
+    assert not [pid for pid in slow_workers if is_alive(pid)]
+
+
 def test_a_job_starts_after_the_job_it_waits_on_and_gets_its_result() -> None:
     jobs = [Job("b", _plus, (1,), after="a"), Job("a", _square, (3,)), Job("c", _plus, (5,), after="known")]
     results = dict(run_jobs(jobs, workers=2, done={"known": {"value": 100}}))
@@ -172,7 +194,6 @@ def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) 
 @pytest.mark.slow
 def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_path: Path) -> None:
     import signal
-    import time
 
     out = tmp_path / "study"
     argv = [str(Path(sys.executable).parent / "feature4irl"), "transfer", "--env", "CartPole-v1", "--perturb",

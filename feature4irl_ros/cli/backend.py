@@ -95,11 +95,13 @@ def _on_pool(jobs: Sequence[Job], known: dict[str, dict[str, Any]], *,
                 key = running.pop(future)
                 known[key] = future.result()
                 yield key, known[key]
-    except KeyboardInterrupt:  # what finished is kept by the caller; running cells are lost, so stop them now
-        for process in multiprocessing.active_children():  # the pool's workers are this process's children
-            process.terminate()
-        raise
     finally:
+        # Left with jobs still running: Ctrl-C here, or in the caller while it handled a result (the
+        # generator is then closed at its yield), an error, or a caller that stopped early. Nobody will
+        # take those results, so stop the workers instead of waiting for them.
+        if running:
+            for process in multiprocessing.active_children():  # the pool's workers are this process's children
+                process.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
 
 
