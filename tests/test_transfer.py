@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers.processes import children_of, is_alive
+from helpers.processes import children_of, default_sigint, is_alive
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli import main
@@ -200,19 +200,31 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
             "length=0.75", "--seeds", "0", "1", "--budget", "50000", "--workers", "2", "--out", str(out)]
     # SIGINT to the command only (not its process group): it must stop its own workers
     process = subprocess.Popen([*argv, "--methods", "random", "expert", "ceiling"], stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, start_new_session=True)
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
-        time.sleep(0.5)
-    workers = children_of(process.pid)
-    assert workers and process.poll() is None, "the study finished before it could be interrupted"
-    interrupted = time.monotonic()
-    process.send_signal(signal.SIGINT)
-    output = process.communicate(timeout=120)[0].decode()
-    # promptly: a running ceiling cell (50,000 PPO steps) would take longer than this to finish
-    assert time.monotonic() - interrupted < 15
-    assert process.returncode == 130 and "interrupted:" in output and "rerun to resume" in output
-    assert not [pid for pid in workers if is_alive(pid)], "workers outlived the interrupted study"
+                               stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=default_sigint)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
+            time.sleep(0.5)
+        workers = children_of(process.pid)
+        assert workers and process.poll() is None, "the study finished before it could be interrupted"
+        interrupted = time.monotonic()
+        process.send_signal(signal.SIGINT)
+        try:
+            output = process.communicate(timeout=60)[0].decode()
+        except subprocess.TimeoutExpired:
+            process.send_signal(signal.SIGUSR1)  # the command prints every thread's stack (cli.main)
+            time.sleep(3)
+            os.killpg(process.pid, signal.SIGKILL)
+            pytest.fail("the study did not exit within 60 s of SIGINT; its output and stacks:\n"
+                        + process.communicate()[0].decode()[-8000:])
+        # promptly: a running ceiling cell (50,000 PPO steps) would take longer than this to finish
+        assert time.monotonic() - interrupted < 15, output
+        assert process.returncode == 130 and "interrupted:" in output and "rerun to resume" in output
+        assert not [pid for pid in workers if is_alive(pid)], "workers outlived the interrupted study"
+    finally:
+        if process.poll() is None:  # a failed assertion above: leave nothing running for later tests
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
     kept = sorted(p.stem for p in (out / "cells").glob("*.json"))
     saved = json.loads((out / "results.json").read_text())
     assert not saved["complete"] and sorted(c["name"] for c in saved["cells"]) == kept

@@ -8,7 +8,9 @@ subparser and sets ``func=handler`` (``handler(args) -> int``), and list the mod
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import importlib
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -33,8 +35,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``feature4irl`` console script; returns the exit status."""
+    """Entry point of the ``feature4irl`` console script; returns the exit status.
+
+    ``kill -USR1 <pid>`` prints every thread's Python stack to stderr (a grid or study runs for hours).
+    """
     args = build_parser().parse_args(argv)
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     try:
         return int(args.func(args) or 0)
     except InputError as error:  # bad input; the message names the thing and the fix (other errors are bugs)

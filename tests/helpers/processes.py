@@ -18,6 +18,13 @@ def start_node(name: str, params: Iterable[str], log: Path, remaps: Iterable[str
     return subprocess.Popen(argv, stdout=open(log, "wb"), stderr=subprocess.STDOUT)
 
 
+def default_sigint() -> None:
+    """``preexec_fn`` for a child that must meet Ctrl-C as a terminal user's command does: a command started
+    in the background (``cmd &``) by a shell without job control inherits SIGINT ignored, and Python then
+    keeps ignoring it (seen: the whole test suite run that way)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def stop(process: subprocess.Popen[bytes], signum: int = signal.SIGINT, timeout: float = 30) -> int:
     """Sends ``signum`` if still running; exit code, or -9 when it had to be killed after ``timeout`` s."""
     if process.poll() is None:
