@@ -142,7 +142,7 @@ def _sleep(seconds: float) -> dict[str, float]:
 
 def test_a_caller_interrupted_between_results_does_not_wait_for_the_running_jobs() -> None:
     """Ctrl-C while the caller stores a result closes the generator at its yield: the pool's running
-    workers are stopped then, not waited for (a transfer study hung > 120 s this way under load)."""
+    workers are stopped then, not waited for (the old code waited the slow job's full 60 s)."""
     jobs = [Job("quick", _sleep, (0.0,)), Job("slow", _sleep, (60.0,))]
     results = run_jobs(jobs, workers=2)
     key, _ = next(results)
