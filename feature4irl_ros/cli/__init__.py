@@ -8,8 +8,10 @@ subparser and sets ``func=handler`` (``handler(args) -> int``), and list the mod
 from __future__ import annotations
 
 import argparse
+import contextlib
 import faulthandler
 import importlib
+import io
 import signal
 import sys
 from collections.abc import Sequence
@@ -40,7 +42,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``kill -USR1 <pid>`` prints every thread's Python stack to stderr (a grid or study runs for hours).
     """
     args = build_parser().parse_args(argv)
-    faulthandler.register(signal.SIGUSR1, all_threads=True)
+    if sys.__stderr__ is not None:  # the process's own stderr (pytest's capsys swaps sys.stderr for one without a fd)
+        with contextlib.suppress(ValueError, io.UnsupportedOperation):
+            faulthandler.register(signal.SIGUSR1, file=sys.__stderr__, all_threads=True)
     try:
         return int(args.func(args) or 0)
     except InputError as error:  # bad input; the message names the thing and the fix (other errors are bugs)
