@@ -196,14 +196,18 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
 
 
 def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", workers: int | None = None,
-             address: str | None = None, on_result: Callable[[dict[str, Any]], None] | None = None) -> list[dict]:
-    """Runs every spec (skipping ones already in ``out/cells/``) and returns all results."""
+             address: str | None = None, on_result: Callable[[dict[str, Any]], None] | None = None,
+             features: CellFeatures | None = None) -> list[dict]:
+    """Runs every spec (skipping ones already in ``out/cells/``) and returns all results.
+
+    ``features``: today's feature names per cell (pass the one :func:`earlier_cells` gets, so each
+    selection runs once per command)."""
     check_backend(backend)
     cells = out / "cells"
     cells.mkdir(parents=True, exist_ok=True)
     results: list[dict[str, Any]] = []
     todo = []
-    features = CellFeatures()
+    features = features or CellFeatures()
     for spec in specs:
         done = cells / f"{spec.name}.json"
         cached = json.loads(done.read_text()) if done.exists() else None
@@ -359,11 +363,12 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
     plot_figures(results, out)
 
 
-def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str]) -> list[dict[str, Any]]:
+def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str],
+                  features: CellFeatures | None = None) -> list[dict[str, Any]]:
     """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
     whose config and features are still current: the table covers everything run so far."""
     rows = []
-    features = CellFeatures()
+    features = features or CellFeatures()
     for path in sorted((out / "cells").glob("*.json")):
         result = json.loads(path.read_text())
         if result.get("env_id") not in tasks or path.stem in skip:
@@ -435,8 +440,10 @@ def _run(args: argparse.Namespace) -> int:
               f"{result['true_return_mean']:8.1f} ± {result['true_return_std']:6.1f}  "
               f"W2d {result['wasserstein_2d']:.3f}  {result['wall_s']:.0f} s", flush=True)
 
-    results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report)
-    results += earlier_cells(out, tasks, skip={spec.name for spec in specs})
+    features = CellFeatures()
+    results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report,
+                       features=features)
+    results += earlier_cells(out, tasks, skip={spec.name for spec in specs}, features=features)
     label = table_label(results, tasks, quick=quick, retrain=args.retrain)
     references = _references(tasks, out)
     write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]), references=references)
