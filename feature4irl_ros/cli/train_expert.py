@@ -21,15 +21,21 @@ from feature4irl_ros import __version__
 from feature4irl_ros.core.evaluation import EVAL_SEED_BASE
 from feature4irl_ros.core.experts import OBS_STATS_FILE, evaluate_expert, sha256_of, train_expert
 from feature4irl_ros.core.tasks import task_settings
-from feature4irl_ros.locate import expert_dir
+from feature4irl_ros.errors import InputError
+from feature4irl_ros.locate import expert_dir, work_dir
 
 
 def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: int | None = None,
-                   eval_episodes: int = 100, progress: bool = True) -> dict[str, Any]:
-    """Trains, evaluates on ``eval_episodes`` held-out seeds, writes the folder; returns the stats."""
+                   eval_episodes: int = 100, progress: bool = True, checkpoint_dir: Path | None = None,
+                   checkpoint_every: int = 0) -> dict[str, Any]:
+    """Trains, evaluates on ``eval_episodes`` held-out seeds, writes the folder; returns the stats.
+
+    ``checkpoint_dir``/``checkpoint_every``: as :func:`~feature4irl_ros.core.experts.train_expert`.
+    """
     settings = task_settings(env_id)["expert"]
     start = time.perf_counter()
-    policy = train_expert(env_id, seed=seed, total_timesteps=total_timesteps, progress=progress)
+    policy = train_expert(env_id, seed=seed, total_timesteps=total_timesteps, progress=progress,
+                          checkpoint_dir=checkpoint_dir, checkpoint_every=checkpoint_every)
     train_s = time.perf_counter() - start
     out_dir.mkdir(parents=True, exist_ok=True)
     policy.save(out_dir)
@@ -69,14 +75,23 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--timesteps", type=int, default=None, help="override the task table's budget")
     parser.add_argument("--eval-episodes", type=int, default=100)
     parser.add_argument("--out", type=Path, default=None, help="output folder (default bags/experts/<env>)")
+    parser.add_argument("--checkpoint-dir", type=Path, default=None,
+                        help="where the policy so far is saved every --checkpoint-every steps and on Ctrl-C "
+                             "(default .cache/train-expert/<env>-seed<seed>/ in the working folder)")
+    parser.add_argument("--checkpoint-every", type=int, default=100_000,
+                        help="env steps between checkpoints (default 100000; 0 = only on Ctrl-C)")
     parser.add_argument("--no-progress", action="store_true")
     parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     out = args.out or expert_dir(args.env)
+    if args.checkpoint_every < 0:
+        raise InputError(f"--checkpoint-every must be >= 0 env steps, got {args.checkpoint_every}")
+    checkpoints = args.checkpoint_dir or work_dir() / ".cache" / "train-expert" / f"{args.env}-seed{args.seed}"
     stats = train_and_save(args.env, seed=args.seed, out_dir=out, total_timesteps=args.timesteps,
-                           eval_episodes=args.eval_episodes, progress=not args.no_progress)
+                           eval_episodes=args.eval_episodes, progress=not args.no_progress,
+                           checkpoint_dir=checkpoints, checkpoint_every=args.checkpoint_every)
     for key in ("env_id", "seed", "total_timesteps", "train_wall_s", "eval_episodes", "mean_return", "std_return",
                 "min_return", "max_return", "meets_benchmark"):
         print(f"{key}={stats[key]}")

@@ -12,6 +12,7 @@ import hashlib
 import io
 import json
 import re
+import sys
 import time
 import zipfile
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -229,13 +231,18 @@ def _load_model(path: Path, algo: str) -> BaseAlgorithm:
 
 
 def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = None, progress: bool = False,
-                 overrides: dict[str, Any] | None = None, progress_every_s: float = 30.0) -> ExpertPolicy:
+                 overrides: dict[str, Any] | None = None, progress_every_s: float = 30.0,
+                 checkpoint_dir: Path | None = None, checkpoint_every: int = 0) -> ExpertPolicy:
     """Trains PPO/SAC on the true reward with the task table's ``expert`` hyperparameters.
 
     ``progress``: SB3's progress bar; otherwise a progress line on stderr every ``progress_every_s``
-    seconds (0 = silent).
+    seconds (0 = silent). With ``checkpoint_dir``, the policy so far is saved as
+    ``checkpoint_dir/steps-<N>/`` every ``checkpoint_every`` env steps (0 = never) and as
+    ``checkpoint_dir/interrupted-<N>/`` when Ctrl-C stops the training (the KeyboardInterrupt is re-raised).
+    Saving reads the model only, so checkpoints do not change the trained weights.
     """
     import torch
+    from stable_baselines3.common.callbacks import CallbackList
 
     from feature4irl_ros.core.sb3_settings import ProgressLine, policy_kwargs_from_json
 
@@ -252,12 +259,44 @@ def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = No
         kwargs["policy_kwargs"] = policy_kwargs_from_json(kwargs["policy_kwargs"])
     model = ALGORITHMS[algo]("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **kwargs)
     steps = int(total_timesteps or settings["total_timesteps"])
-    callback = ProgressLine(f"train-expert {env_id}", steps, every_s=progress_every_s) \
-        if progress_every_s > 0 and not progress else None
-    model.learn(total_timesteps=steps, progress_bar=progress, callback=callback)
-    obs_rms = venv.obs_rms if isinstance(venv, VecNormalize) else None
-    clip = venv.clip_obs if isinstance(venv, VecNormalize) else 10.0
-    return ExpertPolicy(model, obs_rms, clip)
+    callbacks: list[BaseCallback] = []
+    if progress_every_s > 0 and not progress:
+        callbacks.append(ProgressLine(f"train-expert {env_id}", steps, every_s=progress_every_s))
+    if checkpoint_dir is not None and checkpoint_every > 0:
+        callbacks.append(ExpertCheckpoint(venv, checkpoint_dir, checkpoint_every))
+    try:
+        model.learn(total_timesteps=steps, progress_bar=progress, callback=CallbackList(callbacks))
+    except KeyboardInterrupt:
+        if checkpoint_dir is not None:
+            folder = checkpoint_dir / f"interrupted-{model.num_timesteps}"
+            _expert_of(model, venv).save(folder)
+            print(f"[train-expert {env_id}] interrupted at {model.num_timesteps:,} steps; the policy so far is in "
+                  f"{folder}", file=sys.stderr, flush=True)
+        raise
+    return _expert_of(model, venv)
+
+
+def _expert_of(model: BaseAlgorithm, venv: Any) -> ExpertPolicy:
+    """The model as an :class:`ExpertPolicy`, with a snapshot of ``venv``'s normalisation statistics."""
+    if not isinstance(venv, VecNormalize):
+        return ExpertPolicy(model)
+    stats = ObsStats(np.array(venv.obs_rms.mean, dtype=np.float64), np.array(venv.obs_rms.var, dtype=np.float64))
+    return ExpertPolicy(model, stats, venv.clip_obs)
+
+
+class ExpertCheckpoint(BaseCallback):
+    """Saves the policy so far (+ normalisation statistics) as ``folder/steps-<N>/`` every ``every`` env steps."""
+
+    def __init__(self, venv: Any, folder: Path, every: int) -> None:
+        super().__init__()
+        self.venv, self.folder, self.every = venv, Path(folder), int(every)
+        self._next = self.every
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self._next:
+            self._next += self.every
+            _expert_of(self.model, self.venv).save(self.folder / f"steps-{self.num_timesteps}")
+        return True
 
 
 def rollout_demonstrations(policy: ExpertPolicy | Policy, env_id: str, *, n_episodes: int, seed: int,
