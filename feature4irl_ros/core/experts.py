@@ -280,7 +280,8 @@ def _expert_of(model: BaseAlgorithm, venv: Any) -> ExpertPolicy:
     """The model as an :class:`ExpertPolicy`, with a snapshot of ``venv``'s normalisation statistics."""
     if not isinstance(venv, VecNormalize):
         return ExpertPolicy(model)
-    stats = ObsStats(np.array(venv.obs_rms.mean, dtype=np.float64), np.array(venv.obs_rms.var, dtype=np.float64))
+    rms: Any = venv.obs_rms  # one RunningMeanStd for a Box observation space
+    stats = ObsStats(np.array(rms.mean, dtype=np.float64), np.array(rms.var, dtype=np.float64))
     return ExpertPolicy(model, stats, venv.clip_obs)
 
 
