@@ -18,7 +18,7 @@ from feature4irl_ros import locate
 from feature4irl_ros.cli import main
 from feature4irl_ros.cli.backend import Job, run_jobs
 from feature4irl_ros.cli.transfer_cells import make_cells
-from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, peers_python
+from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, _run_streaming, peers_python
 from feature4irl_ros.cli.transfer_report import summarise
 from feature4irl_ros.core.evaluation import normalised_score
 from feature4irl_ros.core.perturbation import Condition, PerturbationError
@@ -232,3 +232,20 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
     rerun = subprocess.run([*argv, "--methods", "random", "expert"], capture_output=True, text=True, timeout=240)
     assert rerun.returncode == 0, rerun.stdout + rerun.stderr
     assert f"{len(kept)} cells reused" in rerun.stdout
+
+
+def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_lines_to_the_user(
+        tmp_path: Path, capsys) -> None:
+    log = tmp_path / "log.txt"
+    script = ("import sys, time, pathlib; print('progress env_steps=2048 return=-900.0', flush=True); "
+              "print('some library chatter', flush=True); log = pathlib.Path(sys.argv[1]); end = time.time() + 20\n"
+              "while log.read_text().count(chr(10)) < 2 and time.time() < end: time.sleep(0.05)\n"
+              "sys.exit(0 if log.read_text().count(chr(10)) == 2 else 5)")
+    code, tail = _run_streaming([sys.executable, "-c", script, str(log)], log, "Pendulum-v1-airl-seed0")
+    assert code == 0  # the child saw both lines in the log while it still ran
+    assert tail == ["progress env_steps=2048 return=-900.0", "some library chatter"]
+    err = capsys.readouterr().err
+    assert "[transfer] Pendulum-v1-airl-seed0: env_steps=2048 return=-900.0" in err
+    assert "chatter" not in err
+    code, tail = _run_streaming([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, "x")
+    assert (code, tail) == (3, ["boom"])

@@ -16,7 +16,9 @@ from __future__ import annotations
 import json
 import os
 import subprocess
+import sys
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -90,12 +92,34 @@ def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, 
     command = [python, str(peers_script()), "--demos", str(demos), "--method", cell.method, "--seed",
                str(cell.seed), "--conditions", str(conditions), "--retrain-steps", str(cell.retrain_steps),
                "--out", str(report)]
-    done = subprocess.run(command, capture_output=True, text=True, check=False)
-    (work / "log.txt").write_text(done.stdout + done.stderr)
-    if done.returncode != 0 or not report.is_file():
-        tail = (done.stdout + done.stderr).strip().splitlines()[-15:]
-        raise RuntimeError(f"{cell.name}: run_peers.py exited {done.returncode} (log {work / 'log.txt'}):\n"
+    returncode, tail = _run_streaming(command, work / "log.txt", cell.name)
+    if returncode != 0 or not report.is_file():
+        raise RuntimeError(f"{cell.name}: run_peers.py exited {returncode} (log {work / 'log.txt'}):\n"
                            + "\n".join(tail))
     peer = json.loads(report.read_text())
     return _result(cell, start, dict(peer["conditions"]), train=peer.get("train", {}),
                    peer_versions=peer.get("versions", {}), command=command)
+
+
+def _run_streaming(command: list[str], log: Path, label: str, *, tail_lines: int = 15) -> tuple[int, list[str]]:
+    """Runs ``command`` with its output written to ``log`` as it comes and its ``progress`` lines printed on
+    stderr as ``[transfer] <label>: ...`` (a peer trains for many minutes); exit code and the last lines.
+
+    The child is killed if this process is interrupted while it runs.
+    """
+    tail: deque[str] = deque(maxlen=tail_lines)
+    with open(log, "w") as handle, subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                                    text=True, bufsize=1) as child:
+        try:
+            assert child.stdout is not None
+            for line in child.stdout:
+                handle.write(line)
+                handle.flush()
+                tail.append(line.rstrip("\n"))
+                if line.startswith("progress "):
+                    print(f"[transfer] {label}: {line[len('progress '):].rstrip()}", file=sys.stderr, flush=True)
+            returncode = child.wait()
+        except BaseException:
+            child.kill()
+            raise
+    return returncode, list(tail)
