@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -242,7 +242,6 @@ def train_expert(env_id: str, *, seed: int = 0, total_timesteps: int | None = No
     Saving reads the model only, so checkpoints do not change the trained weights.
     """
     import torch
-    from stable_baselines3.common.callbacks import CallbackList
 
     from feature4irl_ros.core.sb3_settings import ProgressLine, policy_kwargs_from_json
 
@@ -286,7 +285,11 @@ def _expert_of(model: BaseAlgorithm, venv: Any) -> ExpertPolicy:
 
 
 class ExpertCheckpoint(BaseCallback):
-    """Saves the policy so far (+ normalisation statistics) as ``folder/steps-<N>/`` every ``every`` env steps."""
+    """Saves the policy so far (+ normalisation statistics) as ``folder/steps-<N>/`` every ``every`` env steps.
+
+    Not SB3's ``CheckpointCallback``: that one pickles the VecNormalize wrapper, and a checkpoint here must be
+    an :meth:`ExpertPolicy.save` folder (reproducible zip + ``obs_rms.json``) that :meth:`ExpertPolicy.load` reads.
+    """
 
     def __init__(self, venv: Any, folder: Path, every: int) -> None:
         super().__init__()
