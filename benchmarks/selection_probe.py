@@ -16,6 +16,7 @@ import dataclasses
 from typing import Any
 
 import numpy as np
+from bench_selection import emit  # the companion benchmark's name=value printer (same folder)
 from scipy.stats import pearsonr, spearmanr
 
 from feature4irl_ros.bags.reader import read_demonstrations
@@ -25,10 +26,6 @@ from feature4irl_ros.locate import shipped_bag
 
 VARIANTS: tuple[dict[str, Any], ...] = ({"normalization": "zscore"}, {"bandwidth": "scott"},
                                         {"density_space": "candidates"}, {"aggregate": "sum"})
-
-
-def emit(name: str, value: Any) -> None:
-    print(f"{name}={value}", flush=True)
 
 
 def probe(demos: Demonstrations, feature: str, config: SelectionConfig, tag: str, top: int) -> None:

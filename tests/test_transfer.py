@@ -18,7 +18,7 @@ from feature4irl_ros import locate
 from feature4irl_ros.cli import main
 from feature4irl_ros.cli.backend import Job, run_jobs
 from feature4irl_ros.cli.transfer_cells import make_cells
-from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, _run_streaming, peers_python
+from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, peers_python, run_streaming
 from feature4irl_ros.cli.transfer_report import summarise
 from feature4irl_ros.core.evaluation import normalised_score
 from feature4irl_ros.core.perturbation import Condition, PerturbationError
@@ -42,7 +42,8 @@ def test_a_tiny_study_writes_every_number_and_a_rerun_reuses_its_cells(tmp_path:
     assert saved["complete"] and {"torch", "gymnasium", "stable_baselines3"} <= set(saved["versions"])
     assert saved["settings"]["CartPole-v1"]["retrain_steps"] == 1024
     for cell in saved["cells"]:
-        assert cell["seed"] == 0 and cell["wall_s"] > 0 and cell["ran_on"]["host"]
+        assert cell["seed"] == 0 and cell["wall_s"] > 0 and cell["ran_on"]["host"] and cell["ran_on"]["cpu"]
+        assert cell["ran_on"]["finished_utc"].endswith("Z")
         for record in cell["conditions"].values():
             assert record["test_seeds"] == list(range(1_000_000, 1_000_010)) and len(record["returns"]) == 10
     by_name = {cell["name"]: cell for cell in saved["cells"]}
@@ -241,11 +242,11 @@ def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_line
               "print('some library chatter', flush=True); log = pathlib.Path(sys.argv[1]); end = time.time() + 20\n"
               "while log.read_text().count(chr(10)) < 2 and time.time() < end: time.sleep(0.05)\n"
               "sys.exit(0 if log.read_text().count(chr(10)) == 2 else 5)")
-    code, tail = _run_streaming([sys.executable, "-c", script, str(log)], log, "Pendulum-v1-airl-seed0")
+    code, tail = run_streaming([sys.executable, "-c", script, str(log)], log, "Pendulum-v1-airl-seed0")
     assert code == 0  # the child saw both lines in the log while it still ran
     assert tail == ["progress env_steps=2048 return=-900.0", "some library chatter"]
     err = capsys.readouterr().err
     assert "[transfer] Pendulum-v1-airl-seed0: env_steps=2048 return=-900.0" in err
     assert "chatter" not in err
-    code, tail = _run_streaming([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, "x")
+    code, tail = run_streaming([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, "x")
     assert (code, tail) == (3, ["boom"])

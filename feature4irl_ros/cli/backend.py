@@ -3,7 +3,8 @@
 A :class:`Job` may wait for another job (``after``): its result is then passed as the job's last
 argument. Locally the dependent job is submitted when its dependency finishes; on Ray the
 dependency's ``ObjectRef`` is the argument, so Ray starts the job once that result exists. Every
-result gets ``ran_on`` (host, process id, Ray node id) from the process that computed it.
+result gets ``ran_on`` (host, CPU, process id, Ray node id, finish time) from the process that computed it:
+the learning loops are deterministic on one CPU, not across CPUs, so a cached cell says which one it is from.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import multiprocessing
 import os
 import platform
 import sys
+import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -34,15 +36,31 @@ class Job:
     after: str | None = None
 
 
+def cpu_model() -> str:
+    """The CPU's model name and its widest vector extension (``"AMD EPYC, avx2"``), from /proc/cpuinfo."""
+    try:
+        info = open("/proc/cpuinfo", encoding="utf-8").read()
+    except OSError:
+        return platform.processor() or "unknown"
+    fields: dict[str, str] = {}
+    for line in info.splitlines()[:40]:  # the first processor's block
+        key, _, value = line.partition(":")
+        fields.setdefault(key.strip(), value.strip())
+    flags = set(fields.get("flags", "").split())
+    widest = next((flag for flag in ("avx512f", "avx2", "avx", "sse4_2") if flag in flags), "")
+    return ", ".join(part for part in (fields.get("model name", platform.processor()), widest) if part)
+
+
 def ran_on() -> dict[str, Any]:
-    """Host name, process id and (inside a Ray worker) the Ray node id of this process."""
+    """Host, CPU, process id, (inside a Ray worker) the Ray node id, and the UTC time the result was stamped."""
     node = None
     if "ray" in sys.modules:
         import ray
 
         if ray.is_initialized():
             node = ray.get_runtime_context().get_node_id()
-    return {"host": platform.node(), "pid": os.getpid(), "ray_node_id": node}
+    return {"host": platform.node(), "cpu": cpu_model(), "pid": os.getpid(), "ray_node_id": node,
+            "finished_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())}
 
 
 def call(function: Callable[..., dict[str, Any]], *args: Any) -> dict[str, Any]:

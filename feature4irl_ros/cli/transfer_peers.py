@@ -92,7 +92,7 @@ def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, 
     command = [python, str(peers_script()), "--demos", str(demos), "--method", cell.method, "--seed",
                str(cell.seed), "--conditions", str(conditions), "--retrain-steps", str(cell.retrain_steps),
                "--out", str(report)]
-    returncode, tail = _run_streaming(command, work / "log.txt", cell.name)
+    returncode, tail = run_streaming(command, work / "log.txt", cell.name)
     if returncode != 0 or not report.is_file():
         raise RuntimeError(f"{cell.name}: run_peers.py exited {returncode} (log {work / 'log.txt'}):\n"
                            + "\n".join(tail))
@@ -101,7 +101,7 @@ def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, 
                    peer_versions=peer.get("versions", {}), command=command)
 
 
-def _run_streaming(command: list[str], log: Path, label: str, *, tail_lines: int = 15) -> tuple[int, list[str]]:
+def run_streaming(command: list[str], log: Path, label: str, *, tail_lines: int = 15) -> tuple[int, list[str]]:
     """Runs ``command`` with its output written to ``log`` as it comes and its ``progress`` lines printed on
     stderr as ``[transfer] <label>: ...`` (a peer trains for many minutes); exit code and the last lines.
 
