@@ -19,7 +19,7 @@ import numpy as np
 
 from feature4irl_ros import __version__
 from feature4irl_ros.core.evaluation import EVAL_SEED_BASE
-from feature4irl_ros.core.experts import OBS_STATS_FILE, evaluate_expert, sha256_of, train_expert
+from feature4irl_ros.core.experts import OBS_STATS_FILE, ExpertPolicy, evaluate_expert, sha256_of, train_expert
 from feature4irl_ros.core.tasks import task_settings
 from feature4irl_ros.errors import InputError
 from feature4irl_ros.locate import expert_dir, work_dir
@@ -32,11 +32,18 @@ def train_and_save(env_id: str, *, seed: int, out_dir: Path, total_timesteps: in
 
     ``checkpoint_dir``/``checkpoint_every``: as :func:`~feature4irl_ros.core.experts.train_expert`.
     """
-    settings = task_settings(env_id)["expert"]
     start = time.perf_counter()
     policy = train_expert(env_id, seed=seed, total_timesteps=total_timesteps, progress=progress,
                           checkpoint_dir=checkpoint_dir, checkpoint_every=checkpoint_every)
-    train_s = time.perf_counter() - start
+    return save_expert(policy, env_id, seed=seed, out_dir=out_dir, total_timesteps=total_timesteps,
+                       train_s=time.perf_counter() - start, eval_episodes=eval_episodes)
+
+
+def save_expert(policy: ExpertPolicy, env_id: str, *, seed: int, out_dir: Path, total_timesteps: int | None,
+                train_s: float, eval_episodes: int = 100) -> dict[str, Any]:
+    """Writes a trained expert's folder (policy, statistics, ``stats.json`` after evaluating it on
+    ``eval_episodes`` held-out seeds) and returns the stats; ``train_s``: its training wall time (s)."""
+    settings = task_settings(env_id)["expert"]
     out_dir.mkdir(parents=True, exist_ok=True)
     policy.save(out_dir)
     returns = evaluate_expert(policy, env_id, n_episodes=eval_episodes)
