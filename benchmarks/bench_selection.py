@@ -158,6 +158,9 @@ def main(argv: list[str] | None = None) -> int:
     # a task without a rollout case (the MuJoCo robots) is benchmarked on its shipped bag under its own name
     makers.update({tag: shipped(env_id, args.shipped_dir) for env_id in shipped_tasks()
                    if (tag := env_id.split("-")[0].lower()) not in makers})
+    unknown = [tag for tag in args.tasks.split(",") if tag not in makers]
+    if unknown:
+        parser.error(f"unknown --tasks {','.join(unknown)}: choose from {','.join(makers)}")
     emit("package", Path(feature4irl_ros.__file__).parent)
     emit("rollout_seed", args.rollout_seed)
     for tag in args.tasks.split(","):

@@ -148,17 +148,23 @@ def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
     assert ",".join(select_features(demos).names) == SHIPPED_SELECTED[env_id]
 
 
-def test_the_hopper_bag_takes_the_exact_kde_and_selects_the_same_set_on_every_seed() -> None:
-    """25 episodes, 11,316 states: below ``exact_up_to``, so no seeded reference subset moves the ranking
-    (the approximation's F-ranking agreed with the exact one to only 0.91-0.96, docs/selection.md)."""
+def test_the_hopper_bag_takes_the_reference_subset_and_ranks_as_the_exact_kde_does() -> None:
+    """25 episodes, 20,081 states: above ``exact_up_to``, so the labels come from a seeded reference subset;
+    its F-ranking must still agree with the exact KDE's (the issue's 0.95; bench_selection measures 0.998)."""
+    from scipy.stats import spearmanr
+
     from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.ranking import f_statistics
     from feature4irl_ros.locate import shipped_bag
 
     demos = read_demonstrations(shipped_bag("Hopper-v5"))
-    assert demos.total_states <= (SelectionConfig.exact_up_to or 0)
-    sets = [select_features(demos, SelectionConfig(seed=seed)) for seed in (0, 1)]
-    assert [fs.names for fs in sets] == [("s3*s8", "s0*s5")] * 2  # leg·thigh velocity, height·forward speed
-    assert sets[0].metadata["n_reference"] == demos.total_states == sets[0].metadata["n_scored_states"]
+    assert demos.total_states > (SelectionConfig.exact_up_to or 0)
+    approx = rank_candidates(demos, SelectionConfig(seed=0))
+    assert approx.labels.n_reference < demos.total_states
+    exact = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None))
+    truth = f_statistics(approx.trajectory_features, exact.labels.labels).scores
+    valid = np.isfinite(truth)
+    assert spearmanr(approx.ranking.scores[valid], truth[valid])[0] >= 0.95
 
 
 def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:

@@ -7,7 +7,7 @@ rosbag2_bagfile_information:
     feature4irl_version: 0.1.0
     policy: bags/experts/Hopper-v5/policy.zip
     policy_sha256: 
-      336f4f69eb06ca2b290b8c609307c4edf47a80b056fe116d514649978cf939f9
+      bd09083795e312ab256d0187e00f9f627ddce0ec0fcfb8bc21638a6338294844
     recorded_by: feature4irl_ros expert node
     reproducible: 'true'
     seed: '0'
@@ -15,15 +15,15 @@ rosbag2_bagfile_information:
       "foot_joint.position", "rootx.velocity", "rootz.velocity", "rooty.velocity",
       "thigh_joint.velocity", "leg_joint.velocity", "foot_joint.velocity"]'
   duration:
-    nanoseconds: 90520000000
+    nanoseconds: 160640000000
   files:
   - duration:
-      nanoseconds: 90520000000
-    message_count: 33948
+      nanoseconds: 160640000000
+    message_count: 60243
     path: Hopper-v5.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 33948
+  message_count: 60243
   relative_file_paths:
   - Hopper-v5.mcap
   ros_distro: rosbags
@@ -31,7 +31,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 11316
+  - message_count: 20081
     topic_metadata:
       name: /sim/state
       offered_qos_profiles: []
@@ -39,7 +39,7 @@ rosbag2_bagfile_information:
       type: feature4irl_msgs/msg/EnvState
       type_description_hash: 
         RIHS01_294928ab09d47c8b34f70f2b7b8b442dd63c61f78efe60f1915e5cfa01aa37e9
-  - message_count: 11291
+  - message_count: 20056
     topic_metadata:
       name: /sim/action
       offered_qos_profiles: []
@@ -55,7 +55,7 @@ rosbag2_bagfile_information:
       type: feature4irl_msgs/msg/EpisodeSummary
       type_description_hash: 
         RIHS01_e1ef7b26aa746c663814d6648d40fecaeef204837abde9f0cabe712fa9335de5
-  - message_count: 11316
+  - message_count: 20081
     topic_metadata:
       name: /joint_states
       offered_qos_profiles: []
