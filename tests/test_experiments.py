@@ -125,6 +125,19 @@ def test_the_normalised_score_puts_random_at_0_and_the_expert_at_1() -> None:
         markdown_table(table, label="test")
 
 
+def test_references_of_another_expert_are_measured_again(tmp_path: Path, capsys) -> None:
+    """references.json keeps the expert's SHA-256: a retrained shipped expert gets its own 1 of the score."""
+    from feature4irl_ros.cli.experiments import _references
+
+    (tmp_path / "references.json").write_text(json.dumps({"CartPole-v1": {"random": 20.0, "expert": 123.0}}))
+    fresh = _references(["CartPole-v1"], tmp_path)["CartPole-v1"]
+    assert fresh["expert"] == 500.0 and len(fresh["expert_sha256"]) == 64
+    assert "measuring the random and expert returns again" in capsys.readouterr().out
+    assert json.loads((tmp_path / "references.json").read_text())["CartPole-v1"] == fresh
+    assert _references(["CartPole-v1"], tmp_path)["CartPole-v1"] == fresh  # kept while the expert is the same
+    assert "again" not in capsys.readouterr().out
+
+
 def test_earlier_cells_of_the_same_tasks_join_the_table_while_their_config_matches(tmp_path: Path) -> None:
     import dataclasses
 
