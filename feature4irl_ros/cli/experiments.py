@@ -385,10 +385,12 @@ def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str],
 def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, Any]]:
     """Random-policy and expert returns per task, kept in ``out/references.json`` with the SHA-256 of the
     expert they were measured with, and measured again when the shipped expert is another one."""
+    from feature4irl_ros.core.experts import shipped_expert_sha256
+
     path = out / "references.json"
     references: dict[str, dict[str, Any]] = json.loads(path.read_text()) if path.exists() else {}
     for env_id in tasks:
-        digest = _shipped_expert_sha256(env_id)
+        digest = shipped_expert_sha256(env_id)
         if references.get(env_id, {}).get("expert_sha256") != digest:
             if env_id in references:
                 print(f"[experiments] {env_id}: measuring the random and expert returns again (the shipped expert "
@@ -396,14 +398,6 @@ def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, Any]]:
             references[env_id] = {**reference_returns(env_id), "expert_sha256": digest}
             path.write_text(json.dumps(references, indent=2) + "\n")
     return references
-
-
-def _shipped_expert_sha256(env_id: str) -> str | None:
-    """SHA-256 of the shipped expert's policy.zip, from its stats.json (None: no shipped expert)."""
-    from feature4irl_ros.locate import expert_dir
-
-    stats = expert_dir(env_id) / "stats.json"
-    return json.loads(stats.read_text()).get("sha256", {}).get("policy.zip") if stats.is_file() else None
 
 
 def register(subparsers: Any) -> None:

@@ -332,8 +332,15 @@ def shipped_expert(env_id: str) -> ExpertPolicy:
         raise MissingFileError(f"no shipped expert for {env_id} in {folder}: train one with "
                                f"`feature4irl train-expert --env {env_id}`")
     stats = json.loads((folder / "stats.json").read_text())
-    return ExpertPolicy.load(folder / "policy.zip", algo=stats["algo"],
-                             expected_sha256=stats.get("sha256", {}).get("policy.zip"))
+    return ExpertPolicy.load(folder / "policy.zip", algo=stats["algo"], expected_sha256=shipped_expert_sha256(env_id))
+
+
+def shipped_expert_sha256(env_id: str) -> str | None:
+    """SHA-256 of the shipped expert's policy.zip as its ``stats.json`` records it (None: no shipped expert)."""
+    from feature4irl_ros.locate import expert_dir
+
+    stats = expert_dir(env_id) / "stats.json"
+    return json.loads(stats.read_text()).get("sha256", {}).get("policy.zip") if stats.is_file() else None
 
 
 def expert_cache_dir() -> Path:
