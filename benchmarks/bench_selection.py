@@ -102,10 +102,11 @@ def exact_labels(demos: Demonstrations, settings: dict[str, Any], cache: Path = 
 def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int, cache: Path = CACHE) -> None:
     emit(f"{tag}_trajectories", len(demos))
     emit(f"{tag}_states", demos.total_states)
+    config = SelectionConfig.for_task(demos.env_id)  # the settings the grid and the selector node use
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        fs = select_features(demos)
+        fs = select_features(demos, config)
         times.append(time.perf_counter() - start)
     emit(f"{tag}_selection_s", round(min(times), 3))
     emit(f"{tag}_selection_median_s", round(float(np.median(times)), 3))
@@ -115,7 +116,7 @@ def bench(tag: str, demos: Demonstrations, *, exact: bool, repeats: int, cache: 
     order = np.argsort(-np.nan_to_num(np.array(fs.candidate_scores), nan=-np.inf), kind="stable")
     emit(f"{tag}_ranking", ",".join(fs.candidate_names[i] for i in order))
     tracemalloc.start()
-    select_features(demos)
+    select_features(demos, config)
     emit(f"{tag}_selection_peak_alloc_mb", round(tracemalloc.get_traced_memory()[1] / 2**20, 1))
     tracemalloc.stop()
     if not exact:

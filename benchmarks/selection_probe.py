@@ -4,7 +4,7 @@ For one shipped bag and one candidate feature (``--feature``, in index form), pr
 KDE labels' Spearman correlation with the true returns, the top candidates by F, and the probed
 candidate's F, rank and Pearson correlation (per-trajectory mean) with the labels and with the returns.
 ``--min-return`` repeats it without the episodes below that return; ``--vary`` repeats it under other
-selection settings. Default settings are the grid's (``SelectionConfig()``, seed 0).
+selection settings. Default settings are the grid's (``SelectionConfig.for_task``, seed 0).
 
     .venv/bin/python benchmarks/selection_probe.py --env HalfCheetah-v5 --feature s8 --min-return 1000 --vary
 """
@@ -25,7 +25,8 @@ from feature4irl_ros.core.selection import SelectionConfig, rank_candidates
 from feature4irl_ros.locate import shipped_bag
 
 VARIANTS: tuple[dict[str, Any], ...] = ({"normalization": "zscore"}, {"bandwidth": "scott"},
-                                        {"density_space": "candidates"}, {"aggregate": "sum"})
+                                        {"density_space": "candidates"}, {"aggregate": "sum"},
+                                        {"aggregate": "mean"})
 
 
 def probe(demos: Demonstrations, feature: str, config: SelectionConfig, tag: str, top: int) -> None:
@@ -57,15 +58,18 @@ def main() -> None:
     demos = read_demonstrations(shipped_bag(args.env))
     emit("bag", shipped_bag(args.env))
     emit("returns_sorted", ",".join(f"{r:.0f}" for r in np.sort(demos.true_returns())))
-    probe(demos, args.feature, SelectionConfig(), "all", args.top)
+    config = SelectionConfig.for_task(demos.env_id)
+    probe(demos, args.feature, config, "all", args.top)
     if args.min_return is not None:
         kept = tuple(e for e in demos.episodes if e.true_return >= args.min_return)
-        probe(Demonstrations(kept, demos.state_names, demos.env_id), args.feature, SelectionConfig(),
+        probe(Demonstrations(kept, demos.state_names, demos.env_id), args.feature, config,
               f"min_return_{args.min_return:g}", args.top)
     if args.vary:
         for change in VARIANTS:
+            if all(getattr(config, key) == value for key, value in change.items()):
+                continue  # the task's own setting, already probed as "all"
             tag = "_".join(f"{k}_{v}" for k, v in change.items())
-            probe(demos, args.feature, dataclasses.replace(SelectionConfig(), **change), tag, args.top)
+            probe(demos, args.feature, dataclasses.replace(config, **change), tag, args.top)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from pathlib import Path
 from helpers.processes import start_node, stop
 
 from feature4irl_ros.core.baselines import baseline_feature_set
+from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.locate import shipped_dir
 
 BAGS = shipped_dir()
@@ -118,3 +119,24 @@ def test_selector_state_entries_keep_joints_the_env_does_not_observe_out(tmp_pat
     bad = _run("selector", f"bags:=['{BAGS / 'HalfCheetah-v5'}']", "state_topic:=/joint_states",
                "state_entries:=['thigh.position']")
     assert bad.returncode == 2 and "['thigh.position'] are not in the demonstrations' states" in bad.stderr + bad.stdout
+
+
+def test_selector_takes_the_task_tables_aggregate_and_the_parameter_overrides_it(tmp_path: Path) -> None:
+    """Hopper-v5's table entry sets the paper's sums: from its /joint_states the selector ranks forward
+    velocity, by joint name; -p aggregate:=mean gives the per-step-mean ranking (other picks)."""
+    from feature4irl_ros.core.tasks import task_settings
+
+    observed = task_settings("Hopper-v5")["state_names"]
+    entries = "state_entries:=[" + ",".join(f"'{name}'" for name in observed) + "]"
+    common = (f"bags:=['{BAGS / 'Hopper-v5'}']", "state_topic:=/joint_states", entries, "env_id:=Hopper-v5")
+    by_sum, by_mean = tmp_path / "sum.json", tmp_path / "mean.json"
+    log = _select(tmp_path, by_sum, *common)
+    assert "sum over the states (task table, Hopper-v5)" in log
+    summed = FeatureSet.from_json(by_sum.read_text())
+    assert summed.metadata["aggregate"] == "sum"
+    assert "rootx.velocity" in summed.readable_names, log
+    _select(tmp_path, by_mean, *common, "aggregate:=mean")
+    meaned = FeatureSet.from_json(by_mean.read_text())
+    assert meaned.metadata["aggregate"] == "mean" and "rootx.velocity" not in meaned.readable_names
+    bad = _run("selector", *common, "aggregate:=median")
+    assert bad.returncode == 2 and "invalid parameter 'aggregate'" in bad.stderr + bad.stdout

@@ -150,7 +150,8 @@ def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
 
 def test_the_hopper_bag_takes_the_reference_subset_and_ranks_as_the_exact_kde_does() -> None:
     """25 episodes, 20,081 states: above ``exact_up_to``, so the labels come from a seeded reference subset;
-    its F-ranking must still agree with the exact KDE's (the issue's 0.95; bench_selection measures 0.998)."""
+    its F-ranking under the task's settings (sums) must agree with the exact KDE's (the issue's 0.95;
+    bench_selection measures 0.9999), and every seed picks forward progress (docs/selection.md)."""
     from scipy.stats import spearmanr
 
     from feature4irl_ros.bags.reader import read_demonstrations
@@ -159,12 +160,25 @@ def test_the_hopper_bag_takes_the_reference_subset_and_ranks_as_the_exact_kde_do
 
     demos = read_demonstrations(shipped_bag("Hopper-v5"))
     assert demos.total_states > (SelectionConfig.exact_up_to or 0)
-    approx = rank_candidates(demos, SelectionConfig(seed=0))
-    assert approx.labels.n_reference < demos.total_states
-    exact = rank_candidates(demos, SelectionConfig(n_reference=None, max_scored_states=None))
+    config = SelectionConfig.for_task("Hopper-v5", seed=0)
+    approx = rank_candidates(demos, config)
+    assert approx.labels.n_reference < demos.total_states and approx.labels.aggregate == "sum"
+    exact = rank_candidates(demos, dataclasses.replace(config, n_reference=None, max_scored_states=None))
     truth = f_statistics(approx.trajectory_features, exact.labels.labels).scores
     valid = np.isfinite(truth)
     assert spearmanr(approx.ranking.scores[valid], truth[valid])[0] >= 0.95
+    for seed in (0, 1, 2):
+        chosen = select_features(demos, dataclasses.replace(config, seed=seed))
+        assert chosen.readable_names == ("rootz.position*rootx.velocity", "rootx.velocity"), seed
+
+
+def test_task_table_selection_settings_apply_per_task_and_unknown_ones_are_refused() -> None:
+    assert SelectionConfig.for_task("Hopper-v5").aggregate == "sum"
+    assert SelectionConfig.for_task("CartPole-v1") == SelectionConfig()
+    assert SelectionConfig.for_task("NoSuchTask-v0") == SelectionConfig()  # generic tasks: the defaults
+    assert SelectionConfig.for_task("Hopper-v5", aggregate="mean", k=3) == SelectionConfig(k=3)
+    with pytest.raises(SelectionError, match=r"unknown selection setting.*aggregation.*valid are .*aggregate"):
+        SelectionConfig.for_task("Hopper-v5", aggregation="sum")
 
 
 def test_zero_variance_candidates_are_excluded_with_a_logged_reason(caplog: pytest.LogCaptureFixture) -> None:

@@ -52,11 +52,12 @@ def baseline_feature_set(name: str, env_id: str, *, demos: Demonstrations | None
 
     ``proposed`` (or ``demos`` to run the selection with ``selection``, its seed replaced by ``seed``) is
     needed by ``proposed`` and ``random`` (which draws as many features as the proposed set has).
+    ``selection`` defaults to the task table's settings (:meth:`SelectionConfig.for_task`).
     ``all`` and ``random`` draw from the polynomial candidates of ``selection``'s degree.
     """
     if name not in BASELINES:
         raise BaselineError(f"unknown baseline '{name}': choose one of {', '.join(BASELINES)}")
-    config = dataclasses.replace(selection or SelectionConfig(), seed=seed)
+    config = dataclasses.replace(selection or SelectionConfig.for_task(env_id), seed=seed)
     settings = task_settings(env_id)
     d = _state_dim(env_id, demos)
     state_names = tuple(settings.get("state_names") or ())

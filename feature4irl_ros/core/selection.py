@@ -8,8 +8,10 @@ not dominate the regression (see ``docs/selection.md``).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,6 +36,7 @@ from feature4irl_ros.core.ranking import (
     drop_redundant,
     f_statistics,
 )
+from feature4irl_ros.core.tasks import selection_settings
 from feature4irl_ros.errors import InputError
 
 FloatArray = NDArray[np.float64]
@@ -108,6 +111,17 @@ class SelectionConfig:
             _check_count(name, getattr(self, name))
         if self.redundancy_tolerance is not None and not 0.0 < self.redundancy_tolerance < 1.0:
             raise SelectionError(f"redundancy_tolerance must be in (0, 1) or None, got {self.redundancy_tolerance}")
+
+    @classmethod
+    def for_task(cls, env_id: str | None, **overrides: Any) -> SelectionConfig:
+        """The defaults, then the task table's ``selection`` section for ``env_id``, then ``overrides``."""
+        settings = {**selection_settings(env_id), **overrides}
+        fields = {field.name for field in dataclasses.fields(cls)}
+        unknown = sorted(set(settings) - fields)
+        if unknown:
+            raise SelectionError(f"unknown selection setting(s) {', '.join(unknown)} for {env_id} (task table "
+                                 f"'selection' section or overrides): valid are {', '.join(sorted(fields))}")
+        return cls(**settings)
 
 
 @dataclass(frozen=True)

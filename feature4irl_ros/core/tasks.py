@@ -44,6 +44,13 @@ def shipped_tasks() -> dict[str, int]:
     return {env_id: int(_table()[env_id]["shipped"]["episodes"]) for env_id in tasks_with("shipped")}
 
 
+def selection_settings(env_id: str | None) -> dict[str, Any]:
+    """The task table's ``selection`` overrides of :class:`~feature4irl_ros.core.selection.SelectionConfig`
+    for ``env_id`` (keys starting with ``_`` are notes); empty for ids without one or not in the table."""
+    entry = _table().get(env_id or "", {}).get("selection", {})
+    return {key: value for key, value in entry.items() if not key.startswith("_")}
+
+
 def is_discrete(env_id: str) -> bool:
     """True when the env's action space is ``Discrete`` (PPO learner), False for ``Box`` (SAC)."""
     env = make_env(env_id)

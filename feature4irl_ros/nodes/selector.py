@@ -40,6 +40,8 @@ PARAMS = (
               "cross-validated R² (cv)", choices=("elbow", "cv")),
     ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
     ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
+    ParamSpec("aggregate", "", "trajectory features and labels: per-step means (mean) or the paper's sums (sum); "
+              "'' = the task table's setting for env_id, else mean", choices=("", "mean", "sum")),
     ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
     ParamSpec("exact_up_to", SelectionConfig.exact_up_to or 0, "exact KDE (every state a reference) for bags of "
               "at most this many states; larger bags use the seeded approximation (0 = always approximate)",
@@ -126,12 +128,16 @@ class SelectorNode(JobNode):
             self.get_logger().info(f"candidates from {len(p['state_entries'])} of the state entries: "
                                    + ", ".join(p["state_entries"]))
         self.get_logger().info(f"selecting features on {len(demos)} episodes")
-        config = SelectionConfig(k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
-                                 include_constant=p["include_constant"], seed=p["seed"],
-                                 redundancy_tolerance=p["redundancy_tolerance"] or None,
-                                 exact_up_to=p["exact_up_to"] or None,
-                                 **({"bandwidth": p["bandwidth"]} if p["bandwidth"] else {}))
-        feature_set = select_features(demos, config, env_id=p["env_id"] or demos.env_id)
+        env_id = p["env_id"] or demos.env_id
+        optional = {name: p[name] for name in ("aggregate", "bandwidth") if p[name]}
+        config = SelectionConfig.for_task(env_id, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
+                                          include_constant=p["include_constant"], seed=p["seed"],
+                                          redundancy_tolerance=p["redundancy_tolerance"] or None,
+                                          exact_up_to=p["exact_up_to"] or None, **optional)
+        if config.aggregate != SelectionConfig.aggregate:
+            self.get_logger().info(f"trajectory labels and features: {config.aggregate} over the states "
+                                   f"({'parameter aggregate' if p['aggregate'] else f'task table, {env_id}'})")
+        feature_set = select_features(demos, config, env_id=env_id)
         self.feature_set = feature_set
         ranking = sorted(zip(feature_set.candidate_names, feature_set.candidate_scores, strict=True),
                          key=lambda item: -np.nan_to_num(item[1], nan=-np.inf))
