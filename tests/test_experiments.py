@@ -110,6 +110,24 @@ def test_a_transfer_cell_that_predates_a_setting_still_matches() -> None:
     assert not config_matches(older, other)
 
 
+def test_a_transfer_cell_of_another_bag_or_expert_is_not_reused(tmp_path: Path) -> None:
+    from feature4irl_ros.cli.transfer_cells import Cell, cached, cell_config, cell_inputs
+
+    nominal = ({"name": "nominal", "perturb": {}, "reset_noise": 1.0},)
+    for cell, key in ((Cell("Pendulum-v1", "expert", 0, nominal), "expert_sha256"),
+                      (Cell("Pendulum-v1", "bc", 0, nominal), "bag_sha256")):
+        inputs = cell_inputs(cell)
+        assert list(inputs) == [key] and inputs[key]
+        stored = {"config": cell_config(cell), "inputs": inputs}
+        path = tmp_path / f"{cell.name}.json"
+        path.write_text(json.dumps(stored))
+        assert cached(cell, tmp_path) == stored
+        path.write_text(json.dumps({**stored, "inputs": {key: "0" * 64}}))
+        assert cached(cell, tmp_path) is None
+        path.write_text(json.dumps({"config": cell_config(cell)}))  # made before inputs were stored
+        assert cached(cell, tmp_path) is not None
+
+
 def test_the_normalised_score_puts_random_at_0_and_the_expert_at_1() -> None:
     from feature4irl_ros.cli.experiments import reference_returns
 
@@ -157,6 +175,14 @@ def test_earlier_cells_of_the_same_tasks_join_the_table_while_their_config_match
         (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
     rows = earlier_cells(tmp_path, ["CartPole-v1"], skip={"CartPole-v1-all-seed0"})
     assert [(r["method"], r["seed"]) for r in rows] == [("linear", 1), ("proposed", 0)]
+    # a cell that read another recording of the bag is stale; one made before the checksum counts as is
+    linear = tmp_path / "cells" / f"{specs[0].name}.json"
+    stored = json.loads(linear.read_text())
+    linear.write_text(json.dumps({**stored, "bag_sha256": {"CartPole-v1.mcap": "0" * 64}}))
+    assert [(r["method"], r["seed"]) for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())] == \
+        [("all", 0), ("proposed", 0)]
+    linear.write_text(json.dumps({**stored, "bag_sha256": features.bag_sha256("CartPole-v1")}))
+    assert ("linear", 1) in [(r["method"], r["seed"]) for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())]
     assert features(specs[4]) == ["s0*s2", "s2^2", "s1^2", "s1*s3"]  # the shipped bag's proposed set
 
 

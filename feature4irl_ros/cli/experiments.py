@@ -80,6 +80,14 @@ def shipped_bag(env_id: str) -> Path:
     return path
 
 
+def bag_sha256(env_id: str) -> dict[str, str]:
+    """SHA-256 of each file of the shipped bag of ``env_id``: which demonstrations a cell read. Stored
+    with each cell, so a re-recorded bag with unchanged settings and features reruns the cell."""
+    from feature4irl_ros.core.experts import folder_checksums
+
+    return folder_checksums(shipped_bag(env_id))
+
+
 def run_configs(spec: RunSpec) -> tuple[Any, Any]:
     """The IrlConfig and LearnerConfig a cell runs with: the task table's values plus the spec's budget."""
     from feature4irl_ros.core.learners import LearnerConfig
@@ -120,6 +128,13 @@ class CellFeatures:
     def __init__(self) -> None:
         self._demos: dict[str, Any] = {}
         self._names: dict[tuple[str, str, int], list[str]] = {}
+        self._bags: dict[str, dict[str, str]] = {}
+
+    def bag_sha256(self, env_id: str) -> dict[str, str]:
+        """:func:`bag_sha256`, computed once per task."""
+        if env_id not in self._bags:
+            self._bags[env_id] = bag_sha256(env_id)
+        return self._bags[env_id]
 
     def __call__(self, spec: RunSpec) -> list[str]:
         from feature4irl_ros.bags.reader import read_demonstrations
@@ -140,6 +155,9 @@ def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) 
         return "its IRL or learner settings differ from the task table's"
     if cached.get("features") != features(spec):
         return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
+    # cells made before 2026-12-18 hold no checksum: they are reused as they are
+    if "bag_sha256" in cached and cached["bag_sha256"] != features.bag_sha256(spec.env_id):
+        return f"it read another recording of bags/{spec.env_id} (sha256 {cached['bag_sha256']}), not today's"
     return None
 
 
@@ -189,6 +207,7 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
         "irl_wall_s": result.wall_s,
         "wall_s": time.perf_counter() - start,
         "demo_episodes": len(demos),
+        "bag_sha256": bag_sha256(spec.env_id),
         "best_epoch": result.best_epoch,
         "reward": reward.to_dict(),
         "config": config_record(spec),

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from feature4irl_ros.cli.experiments import RunSpec, config_matches, config_record
+from feature4irl_ros.cli.experiments import RunSpec, bag_sha256, config_matches, config_record
 from feature4irl_ros.errors import InputError
 
 REFERENCES = ("random", "expert")
@@ -85,12 +85,28 @@ def cell_config(cell: Cell) -> dict[str, Any]:
     return json.loads(json.dumps(config))
 
 
+def cell_inputs(cell: Cell) -> dict[str, Any]:
+    """Checksums of the shipped files the cell reads: the bag (IRL, ours and the peers train on its
+    demonstrations) or the expert's policy.zip (the expert cells)."""
+    from feature4irl_ros.core.experts import shipped_expert_sha256
+
+    inputs: dict[str, Any] = {}
+    if cell.method in ("irl", "ours", *PEERS):
+        inputs["bag_sha256"] = bag_sha256(cell.env_id)
+    if cell.method == "expert":
+        inputs["expert_sha256"] = shipped_expert_sha256(cell.env_id)
+    return inputs
+
+
 def cached(cell: Cell, cells_dir: Path) -> dict[str, Any] | None:
-    """The stored result of ``cell`` when it exists and its config still matches, else None."""
+    """The stored result of ``cell`` when it exists and its config and inputs still match, else None
+    (a cell made before 2026-12-18 holds no ``inputs`` and is compared by its config alone)."""
     path = cells_dir / f"{cell.name}.json"
     if not path.is_file():
         return None
     result: dict[str, Any] = json.loads(path.read_text())
+    if "inputs" in result and result["inputs"] != cell_inputs(cell):
+        return None
     return result if config_matches(result.get("config"), cell_config(cell)) else None
 
 
@@ -103,7 +119,7 @@ def _conditions(cell: Cell) -> list[Any]:
 def _result(cell: Cell, start: float, conditions: dict[str, dict[str, Any]], **extra: Any) -> dict[str, Any]:
     return {"cell": cell.to_dict(), "name": cell.name, "env_id": cell.env_id, "method": cell.method,
             "seed": cell.seed, "conditions": conditions, **extra, "config": cell_config(cell),
-            "wall_s": time.perf_counter() - start}
+            "inputs": cell_inputs(cell), "wall_s": time.perf_counter() - start}
 
 
 def expert_policy(env_id: str) -> Any:
