@@ -250,3 +250,19 @@ def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_line
     assert "chatter" not in err
     code, tail = run_streaming([sys.executable, "-c", "import sys; print('boom'); sys.exit(3)"], log, "x")
     assert (code, tail) == (3, ["boom"])
+
+
+def test_the_cartpole_study_runs_its_irl_without_the_grids_wall_time_cap() -> None:
+    """The IRL cells' θ must not depend on the machine's load: CartPole's transfer entry drops the
+    grid's 150 s cap (epochs and the gap rule stop it); other tasks keep the grid's full budget."""
+    import argparse
+
+    from feature4irl_ros.cli.experiments import grid_budget
+    from feature4irl_ros.cli.transfer import study_settings
+
+    options = argparse.Namespace(perturb=None, reset_noise=None, irl_budget=None, irl_epochs=None, irl_steps=None,
+                                 budget=None)
+    cartpole = study_settings("CartPole-v1", options)["irl_budget"]
+    assert grid_budget("CartPole-v1", quick=False)["max_wall_s"] == 150
+    assert cartpole == {**grid_budget("CartPole-v1", quick=False), "max_wall_s": None}
+    assert study_settings("Pendulum-v1", options)["irl_budget"] == grid_budget("Pendulum-v1", quick=False)

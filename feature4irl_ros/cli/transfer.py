@@ -103,6 +103,12 @@ def study_settings(env_id: str, args: argparse.Namespace) -> dict[str, Any]:
     else:
         conditions = conditions_of(entry.get("conditions", []))
     budget = grid_budget(env_id, quick=(args.irl_budget or entry.get("irl", "full")) == "quick")
+    overrides = {key: value for key, value in entry.get("irl_overrides", {}).items() if not key.startswith("_")}
+    unknown = sorted(set(overrides) - set(budget))
+    if unknown:
+        raise InputError(f"task table: {env_id}'s transfer irl_overrides has unknown key(s) {', '.join(unknown)}; "
+                         f"valid are {', '.join(sorted(budget))}")
+    budget.update(overrides)
     if args.irl_epochs is not None:
         budget["epochs"] = int(args.irl_epochs)
     if args.irl_steps is not None:
