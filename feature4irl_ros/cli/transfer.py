@@ -165,8 +165,9 @@ def _run(args: argparse.Namespace) -> int:
     for env_id, entry in settings.items():
         b = entry["irl_budget"]
         print(f"[transfer] {env_id}: retrain B = {entry['retrain_steps']} env steps; IRL {b['epochs']} epochs × "
-              f"{b['timesteps_per_epoch']} steps (stop at rel. gap {b['stop_rel_gap']}, ≤ {b['max_wall_s']} s); "
-              f"conditions {', '.join(c.name for c in entry['conditions'])}", flush=True)
+              f"{b['timesteps_per_epoch']} steps (stop at rel. gap {b['stop_rel_gap']}, "
+              + (f"≤ {b['max_wall_s']} s); " if b["max_wall_s"] else "no wall-time cap); ")
+              + f"conditions {', '.join(c.name for c in entry['conditions'])}", flush=True)
 
     results: dict[str, dict[str, Any]] = {}
     jobs: list[Job] = []
