@@ -17,13 +17,11 @@ import json
 import os
 import platform
 
+from bench_selection import emit  # the benchmarks' name=value printer (same folder)
+
 from feature4irl_ros.core.learners import LearnerConfig
 from feature4irl_ros.core.perturbation import Condition
 from feature4irl_ros.core.transfer import retrain
-
-
-def emit(name: str, value: object) -> None:
-    print(f"{name}={value}", flush=True)
 
 
 def main() -> None:
