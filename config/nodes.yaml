@@ -22,6 +22,7 @@ selector:
     bags: [bags/CartPole-v1]
     k: 0                      # 0: chosen by k_rule
     k_rule: elbow             # or cv (cross-validated R², one-SE rule)
+    aggregate: ""             # "": the task table's (sum on Hopper-v5), else mean; or mean / sum
     degree: 2
     include_constant: false
     redundancy_tolerance: 0.01  # drop candidates that are linear in 1 and better ones (0 = keep all)
