@@ -155,7 +155,7 @@ def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) 
         return "its IRL or learner settings differ from the task table's"
     if cached.get("features") != features(spec):
         return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
-    # cells made before 2026-12-18 hold no checksum: they are reused as they are
+    # cells that predate the checksum (sixth session, 2026-12-17) hold none: they are reused as they are
     if "bag_sha256" in cached and cached["bag_sha256"] != features.bag_sha256(spec.env_id):
         return f"it read another recording of bags/{spec.env_id} (sha256 {cached['bag_sha256']}), not today's"
     return None

@@ -100,7 +100,7 @@ def cell_inputs(cell: Cell) -> dict[str, Any]:
 
 def cached(cell: Cell, cells_dir: Path) -> dict[str, Any] | None:
     """The stored result of ``cell`` when it exists and its config and inputs still match, else None
-    (a cell made before 2026-12-18 holds no ``inputs`` and is compared by its config alone)."""
+    (a cell that predates ``inputs``, sixth session of 2026-12-17, is compared by its config alone)."""
     path = cells_dir / f"{cell.name}.json"
     if not path.is_file():
         return None
