@@ -64,8 +64,13 @@ def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
     return demos, out
 
 
-def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float) -> dict[str, Any]:
-    """MaxEnt IRL with the proposed features until the per-epoch held-out return reaches ``threshold``."""
+def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, timesteps_per_epoch: int | None = None,
+             num_rollouts: int = 20) -> dict[str, Any]:
+    """MaxEnt IRL with the proposed features until the per-epoch held-out return reaches ``threshold``.
+
+    ``timesteps_per_epoch``: learner steps per IRL epoch (None = the ``full`` grid's); ``num_rollouts``:
+    episodes per epoch that estimate the learner's feature expectations (counted as env steps).
+    """
     import torch
 
     from feature4irl_ros.cli.experiments import grid_budget
@@ -77,8 +82,9 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float) 
     start = time.perf_counter()
     features = baseline_feature_set("proposed", env_id, demos=demos, seed=seed)
     selection_s = time.perf_counter() - start
-    per_epoch = int(grid_budget(env_id, quick=False)["timesteps_per_epoch"])
-    irl = IrlConfig.from_task(env_id, epochs=max(1, math.ceil(cap / per_epoch)), num_rollouts=20, eval_episodes=10,
+    per_epoch = timesteps_per_epoch or int(grid_budget(env_id, quick=False)["timesteps_per_epoch"])
+    irl = IrlConfig.from_task(env_id, epochs=max(1, math.ceil(cap / per_epoch)), num_rollouts=num_rollouts,
+                              eval_episodes=10,
                               stop_rel_gap=None, max_wall_s=None)
     learner = LearnerConfig.from_task(env_id, timesteps_per_epoch=per_epoch)
     stop = threading.Event()
@@ -98,6 +104,7 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float) 
     MaxEntIRL(env_id, features, demos, seed=seed, irl=irl, learner=learner, on_epoch=on_epoch, stop=stop).run()
     return {"env_steps_to_threshold": reached[0] if reached else None, "env_steps": curve[-1][0] if curve else 0,
             "cap": cap, "curve": curve, "features": list(features.names), "timesteps_per_epoch": per_epoch,
+            "num_rollouts": num_rollouts,
             "selection_wall_s": round(selection_s, 1), "irl_wall_s": round(time.perf_counter() - irl_start, 1),
             "wall_s": round(time.perf_counter() - start, 1)}
 

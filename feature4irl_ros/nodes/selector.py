@@ -5,11 +5,14 @@ episodes from ``sim/state`` — runs the automated selection (:mod:`feature4irl_
 and publishes the FeatureSet on ``irl/feature_set`` (latched: RELIABLE + TRANSIENT_LOCAL, depth 1,
 so a subscriber that starts later still gets it). Also writes it to ``output_json`` and logs the
 ranking. The selection runs in a worker thread, so the node answers parameter and graph queries
-meanwhile; it keeps spinning after publishing so late subscribers are served.
+meanwhile; it keeps spinning after publishing so late subscribers are served. A selection parameter
+left at its default takes the task table's ``selection`` section for ``env_id`` (``data/tasks.json``),
+then SelectionConfig's default; one set to another value overrides both.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -53,6 +56,24 @@ PARAMS = (
     ParamSpec("seed", 0, "seed of every random choice of the selection", minimum=0),
     ParamSpec("output_json", "", "write the FeatureSet here too ('' = do not write)"),
 )
+
+
+# parameter -> SelectionConfig field; 0 / '' stand for the field's None / rule default
+_SELECTION_PARAMS: dict[str, Callable[[Any], Any]] = {
+    "k": lambda value: value or None, "k_rule": str, "degree": int, "include_constant": bool, "aggregate": str,
+    "bandwidth": float, "exact_up_to": lambda value: value or None,
+    "redundancy_tolerance": lambda value: value or None,
+}
+_DEFAULTS = {spec.name: spec.default for spec in PARAMS}
+
+
+def selection_overrides(params: dict[str, Any]) -> dict[str, Any]:
+    """SelectionConfig overrides from the node's parameters: the seed, and every selection parameter set
+    to other than its default; the ones left at their defaults take the task table's ``selection``
+    section (then SelectionConfig's defaults)."""
+    overrides = {name: convert(params[name]) for name, convert in _SELECTION_PARAMS.items()
+                 if params[name] != _DEFAULTS[name]}
+    return {**overrides, "seed": params["seed"]}
 
 
 class SelectorNode(JobNode):
@@ -129,11 +150,7 @@ class SelectorNode(JobNode):
                                    + ", ".join(p["state_entries"]))
         self.get_logger().info(f"selecting features on {len(demos)} episodes")
         env_id = p["env_id"] or demos.env_id
-        optional = {name: p[name] for name in ("aggregate", "bandwidth") if p[name]}
-        config = SelectionConfig.for_task(env_id, k=p["k"] or None, k_rule=p["k_rule"], degree=p["degree"],
-                                          include_constant=p["include_constant"], seed=p["seed"],
-                                          redundancy_tolerance=p["redundancy_tolerance"] or None,
-                                          exact_up_to=p["exact_up_to"] or None, **optional)
+        config = SelectionConfig.for_task(env_id, **selection_overrides(p))
         if config.aggregate != SelectionConfig.aggregate:
             self.get_logger().info(f"trajectory labels and features: {config.aggregate} over the states "
                                    f"({'parameter aggregate' if p['aggregate'] else f'task table, {env_id}'})")
