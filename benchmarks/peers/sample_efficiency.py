@@ -155,6 +155,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--max-env-steps", type=int, default=200_000, help="cap of env steps for both sides")
     parser.add_argument("--ours-max-env-steps", type=int, default=None, help="ours' cap (default --max-env-steps)")
     parser.add_argument("--gail-max-env-steps", type=int, default=None, help="GAIL's cap (default --max-env-steps)")
+    parser.add_argument("--ours-timesteps-per-epoch", type=int, default=None,
+                        help="ours: learner env steps per IRL epoch (default: the full grid's)")
+    parser.add_argument("--ours-rollouts", type=int, default=20,
+                        help="ours: episodes per epoch that estimate the feature expectations")
     parser.add_argument("--eval-every", type=int, default=8192, help="GAIL: generator env steps between evaluations")
     parser.add_argument("--peers-python", type=Path, default=REPO / ".venv-peers" / "bin" / "python")
     parser.add_argument("--work", type=Path, default=REPO / "build" / "peers", help="exports and GAIL's R.json")
@@ -171,12 +175,16 @@ def main(argv: list[str] | None = None) -> int:
     gail_cap = args.gail_max_env_steps or args.max_env_steps
     record: dict[str, Any] = {"command": [sys.executable, *sys.argv], "seeds": args.seeds,
                               "budgets": {"ours_max_env_steps": ours_cap, "gail_max_env_steps": gail_cap,
-                                          "gail_eval_every": args.eval_every},
+                                          "gail_eval_every": args.eval_every,
+                                          "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
+                                          "ours_rollouts": args.ours_rollouts},
                               "machine": {"cpus": os.cpu_count(), "load_1m_start": os.getloadavg()[0],
                                           "platform": platform.platform()}, "versions": versions(), "tasks": {}}
     start = time.perf_counter()
     lines: dict[str, Any] = {"seeds": ",".join(map(str, args.seeds)), "ours_max_env_steps": ours_cap,
-                             "gail_max_env_steps": gail_cap, "gail_eval_every": args.eval_every}
+                             "gail_max_env_steps": gail_cap, "gail_eval_every": args.eval_every,
+                             "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
+                             "ours_rollouts": args.ours_rollouts}
     try:
         for env_id in args.tasks:
             threshold = task_settings(env_id).get("threshold")
@@ -185,7 +193,8 @@ def main(argv: list[str] | None = None) -> int:
             demos, demos_file = export_demos(env_id, args.work / f"{env_id}.npz")
             runs = {}
             for seed in args.seeds:
-                ours = run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold))
+                ours = run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold),
+                                timesteps_per_epoch=args.ours_timesteps_per_epoch, num_rollouts=args.ours_rollouts)
                 gail = run_gail(args.peers_python, demos_file, seed, cap=gail_cap, eval_every=args.eval_every,
                                 out=args.work / f"gail-{env_id}-seed{seed}.json")
                 runs[seed] = {"ours": ours, "gail": gail}
