@@ -9,12 +9,13 @@ subprocess), on the same shipped bag's demonstrations (exported with ``export_im
 Both sides count every env step they take while learning and stop at the first held-out evaluation
 (10 deterministic episodes on the test seeds ``1_000_000 + i``, true reward) whose mean reaches the
 task table's ``threshold``, or at the cap. Ours: the task table's IRL settings and the ``full``
-grid's timesteps per epoch; its env steps are the learner's plus the 20 rollouts per epoch that
-estimate the feature expectations; evaluated once per epoch (``stop_rel_gap``/``max_wall_s`` off, so
-only the threshold or the cap ends it). GAIL: ``run_peers.py``'s stated settings, evaluated every
-``--eval-every`` generator env steps. A side that does not reach the threshold reports ``not reached``
-and its cap. Prints ``name=value`` lines (``<tag>_ours_env_steps_to_threshold``,
-``<tag>_gail_env_steps_to_threshold``, ``<tag>_steps_ratio_ours_over_gail``, wall times, seeds, budgets).
+grid's timesteps per epoch (``--ours-timesteps-per-epoch``); its env steps are the learner's plus the
+20 rollouts per epoch (``--ours-rollouts``) that estimate the feature expectations; evaluated once
+per epoch (``stop_rel_gap``/``max_wall_s`` off, so only the threshold or the cap ends it). GAIL:
+``run_peers.py``'s stated settings, evaluated every ``--eval-every`` generator env steps. A side that
+does not reach the threshold reports ``not reached`` and its cap. Prints ``name=value`` lines
+(``<tag>_ours_env_steps_to_threshold``, ``<tag>_gail_env_steps_to_threshold``,
+``<tag>_steps_ratio_ours_over_gail``, wall times, seeds, budgets).
 """
 
 from __future__ import annotations
