@@ -3,6 +3,7 @@ cells, the job runner's dependencies, and a two-node Ray cluster on 127.0.0.1.""
 
 from __future__ import annotations
 
+import argparse
 import json
 import multiprocessing
 import os
@@ -255,8 +256,6 @@ def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_line
 def test_the_cartpole_study_runs_its_irl_without_the_grids_wall_time_cap() -> None:
     """The IRL cells' θ must not depend on the machine's load: CartPole's transfer entry drops the
     grid's 150 s cap (epochs and the gap rule stop it); other tasks keep the grid's full budget."""
-    import argparse
-
     from feature4irl_ros.cli.experiments import grid_budget
     from feature4irl_ros.cli.transfer import study_settings
 
@@ -266,3 +265,49 @@ def test_the_cartpole_study_runs_its_irl_without_the_grids_wall_time_cap() -> No
     assert grid_budget("CartPole-v1", quick=False)["max_wall_s"] == 150
     assert cartpole == {**grid_budget("CartPole-v1", quick=False), "max_wall_s": None}
     assert study_settings("Pendulum-v1", options)["irl_budget"] == grid_budget("Pendulum-v1", quick=False)
+
+
+def _tiny_options() -> argparse.Namespace:
+    return argparse.Namespace(perturb=None, reset_noise=None, irl_budget=None, irl_epochs=1, irl_steps=512,
+                              budget=1024)
+
+
+@pytest.mark.slow
+def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Path, capsys) -> None:
+    """``--irl-from DIR``: the study's irl cell is the grid's stored proposed cell of the same settings
+    (no IRL runs) and ours retrains on its reward; a cell of another bag or a missing one is not taken."""
+    from feature4irl_ros.cli.experiments import CellFeatures, run_grid
+    from feature4irl_ros.cli.transfer import study_settings
+    from feature4irl_ros.cli.transfer_cells import Cell, irl_from_grid
+
+    budget = study_settings("CartPole-v1", _tiny_options())["irl_budget"]
+    cell = Cell("CartPole-v1", "irl", 0, irl_budget=budget)
+    grid_dir = tmp_path / "grid"
+    (grid,) = run_grid([cell.irl_spec()], grid_dir, workers=1)
+    out = tmp_path / "study"
+    assert main(["transfer", *TINY, "--methods", "ours", "--irl-from", str(grid_dir), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert f"CartPole-v1-irl-seed0: taken from {grid_dir}" in printed and "[experiments]" not in printed
+    assert not (out / "runs").exists()  # no IRL checkpoints: nothing trained
+    irl = json.loads((out / "cells" / "CartPole-v1-irl-seed0.json").read_text())
+    assert irl["irl_from"].endswith("CartPole-v1-proposed-seed0.json") and irl["irl"]["reward"] == grid["reward"]
+    ours = json.loads((out / "cells" / "CartPole-v1-ours-length=0.75-seed0.json").read_text())
+    assert ours["reward"] == grid["reward"]
+
+    stored = grid_dir / "cells" / f"{cell.irl_spec().name}.json"
+    stored.write_text(json.dumps({**grid, "bag_sha256": {"bag": "0" * 64}}))
+    taken, why = irl_from_grid(cell, grid_dir, CellFeatures())
+    assert taken is None and "another recording" in why
+    taken, why = irl_from_grid(Cell("CartPole-v1", "irl", 1, irl_budget=budget), grid_dir, CellFeatures())
+    assert taken is None and why.startswith("no ") and "seed1" in why
+
+
+def test_a_task_whose_peer_venv_lacks_the_env_leaves_the_peers_out(capsys) -> None:
+    """Hopper-v5's transfer entry has ``peers: false`` (imitation's gymnasium 0.29 has no v5)."""
+    from feature4irl_ros.cli.transfer import study_settings, task_methods
+
+    methods = ["random", "expert", "ours", "ceiling", "bc", "gail", "airl"]
+    hopper = study_settings("Hopper-v5", _tiny_options())
+    assert task_methods("Hopper-v5", methods, hopper) == ["random", "expert", "ours", "ceiling"]
+    assert "bc, gail, airl left out" in capsys.readouterr().out
+    assert task_methods("Pendulum-v1", methods, study_settings("Pendulum-v1", _tiny_options())) == methods

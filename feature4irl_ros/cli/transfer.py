@@ -17,11 +17,13 @@ from typing import Any
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
+from feature4irl_ros.cli.experiments import CellFeatures
 from feature4irl_ros.cli.transfer_cells import (
     METHODS,
     PEERS,
     Cell,
     cached,
+    irl_from_grid,
     make_cells,
     run_irl,
     run_reference,
@@ -79,6 +81,10 @@ def register(subparsers: Any) -> None:
                         help="the IRL run's budget: the experiments grid's entry (default: the task table's)")
     parser.add_argument("--irl-epochs", type=int, default=None, help="override the IRL epochs (tiny runs)")
     parser.add_argument("--irl-steps", type=int, default=None, help="override the IRL timesteps per epoch")
+    parser.add_argument("--irl-from", type=Path, default=None, metavar="DIR",
+                        help="take each irl cell from an experiments grid's folder (e.g. results/mujoco-2026-12-16) "
+                        "where its proposed cell of the same settings, features and bag is stored, instead of "
+                        "running it again")
     parser.add_argument("--name", default="transfer", help="results/<name>/ (default transfer)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default results/<name>)")
     parser.add_argument("--backend", default="local", choices=("local", "ray"))
@@ -116,7 +122,18 @@ def study_settings(env_id: str, args: argparse.Namespace) -> dict[str, Any]:
     steps = int(args.budget if args.budget is not None else entry.get("retrain_steps", 50_000))
     if steps < 1:
         raise InputError(f"--budget {steps}: the retrain budget must be >= 1 env step")
-    return {"retrain_steps": steps, "irl_budget": budget, "conditions": conditions}
+    return {"retrain_steps": steps, "irl_budget": budget, "conditions": conditions,
+            "peers": bool(entry.get("peers", True))}
+
+
+def task_methods(env_id: str, methods: list[str], entry: dict[str, Any]) -> list[str]:
+    """``methods`` less the peers where the task table's ``transfer.peers`` is false (the peer venv's
+    gymnasium lacks the env); says so when it drops any."""
+    if entry["peers"] or not set(methods) & set(PEERS):
+        return methods
+    why = task_settings(env_id).get("transfer", {}).get("_peers", "the task table's transfer.peers is false")
+    print(f"[transfer] {env_id}: bc, gail, airl left out: {why}", flush=True)
+    return [m for m in methods if m not in PEERS]
 
 
 def check_conditions(env_id: str, conditions: list[Any]) -> None:
@@ -157,8 +174,8 @@ def _run(args: argparse.Namespace) -> int:
     cells_dir = out / "cells"
     cells_dir.mkdir(parents=True, exist_ok=True)
     cells = [cell for env_id, entry in settings.items()
-             for cell in make_cells(env_id, methods, seeds, entry["conditions"], retrain_steps=entry["retrain_steps"],
-                                    irl_budget=entry["irl_budget"])]
+             for cell in make_cells(env_id, task_methods(env_id, methods, entry), seeds, entry["conditions"],
+                                    retrain_steps=entry["retrain_steps"], irl_budget=entry["irl_budget"])]
     print(f"[transfer] {len(cells)} cells -> {out} (backend {args.backend}"
           f"{', address ' + args.address if args.address else ''}); methods {' '.join(methods)}; "
           f"seeds {' '.join(map(str, seeds))}" + (f"; {note}" if note else ""), flush=True)
@@ -171,8 +188,14 @@ def _run(args: argparse.Namespace) -> int:
 
     results: dict[str, dict[str, Any]] = {}
     jobs: list[Job] = []
+    grid_features = CellFeatures() if args.irl_from is not None else None
     for cell in cells:
         hit = cached(cell, cells_dir)
+        if hit is None and cell.method == "irl" and grid_features is not None:
+            hit, how = irl_from_grid(cell, args.irl_from, grid_features)
+            print(f"[transfer] {cell.name}: {how}", flush=True)
+            if hit is not None:
+                (cells_dir / f"{cell.name}.json").write_text(_dumps(hit))
         if hit is not None:
             results[cell.name] = hit
             continue

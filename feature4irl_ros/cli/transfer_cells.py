@@ -4,7 +4,8 @@
   seed-independent (random actions come from seed 0, the expert acts deterministically), so one cell
   per condition;
 - ``irl``: one MaxEnt IRL run per (task, seed) on the shipped nominal bag with the proposed features
-  (the experiments grid's cell, ``experiments.run_one``); stores the features and θ;
+  (the experiments grid's cell, ``experiments.run_one``); stores the features and θ. ``--irl-from DIR``
+  takes it from a grid's stored cell of the same spec instead (:func:`irl_from_grid`);
 - ``ours``: a fresh learner retrained B steps in one condition on the ``irl`` cell's reward (waits on it);
 - ``ceiling``: the same learner, seed and B on the true reward;
 - ``bc``, ``gail``, ``airl``: imitation's methods in the peer venv (``transfer_peers``), one
@@ -24,7 +25,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from feature4irl_ros.cli.experiments import RunSpec, bag_sha256, config_matches, config_record
+from feature4irl_ros.cli.experiments import (
+    CellFeatures,
+    RunSpec,
+    bag_sha256,
+    config_matches,
+    config_record,
+    stale_reason,
+)
 from feature4irl_ros.errors import InputError
 
 REFERENCES = ("random", "expert")
@@ -145,15 +153,38 @@ def run_reference(cell_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     return _result(cell, start, {condition.name: evaluate_in(policy, cell.env_id, condition)})
 
 
+IRL_KEYS = ("features", "feature_set_id", "reward", "best_epoch", "epoch_returns", "env_steps", "irl_wall_s",
+            "demo_episodes", "true_return_mean", "true_return_std", "test_seeds")
+
+
 def run_irl(cell_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
     """The reward of ``ours``: the experiments grid's proposed-features cell on the nominal shipped bag."""
     from feature4irl_ros.cli.experiments import run_one
 
     cell, start = Cell.from_dict(cell_dict), time.perf_counter()
     grid = run_one(dataclasses.asdict(cell.irl_spec()), out_dir)
-    keep = ("features", "feature_set_id", "reward", "best_epoch", "epoch_returns", "env_steps", "irl_wall_s",
-            "demo_episodes", "true_return_mean", "true_return_std", "test_seeds")
-    return _result(cell, start, {}, irl={key: grid[key] for key in keep})
+    return _result(cell, start, {}, irl={key: grid[key] for key in IRL_KEYS})
+
+
+def irl_from_grid(cell: Cell, grid_dir: Path, features: CellFeatures) -> tuple[dict[str, Any] | None, str]:
+    """The ``irl`` cell's result from ``grid_dir/cells/<spec>.json``, an experiments grid's cell of the
+    same spec (what :func:`run_irl` would run), when it is still valid for today's task table, selection
+    and bag; else None. The string says where it came from or why it was not taken."""
+    spec = cell.irl_spec()
+    path = grid_dir / "cells" / f"{spec.name}.json"
+    if not path.is_file():
+        return None, f"no {path}"
+    grid: dict[str, Any] = json.loads(path.read_text())
+    reason = stale_reason(grid, spec, features)
+    if reason is None and "bag_sha256" not in grid:
+        reason = "it predates the bag checksum, so which recording it read is unknown"
+    if reason is None and "reward" not in grid:
+        reason = "it holds no learned reward (it predates the reward record)"
+    if reason is not None:
+        return None, f"{path} not taken: {reason}"
+    result = _result(cell, time.perf_counter(), {}, irl={key: grid[key] for key in IRL_KEYS}, irl_from=str(path))
+    result.update(wall_s=grid["wall_s"], ran_on=grid.get("ran_on", {}))
+    return result, f"taken from {path}"
 
 
 def run_retrain(cell_dict: dict[str, Any], out_dir: str, irl_result: dict[str, Any] | None = None) -> dict[str, Any]:
@@ -168,7 +199,7 @@ def run_retrain(cell_dict: dict[str, Any], out_dir: str, irl_result: dict[str, A
             raise ValueError("an ours cell needs its irl cell's result")
         reward = LearnedReward.from_dict(irl_result["irl"]["reward"])
     record = retrain(cell.env_id, learner_config(cell.env_id), steps=cell.retrain_steps, seed=cell.seed,
-                     condition=condition, reward=reward)
+                     condition=condition, reward=reward, progress_label=f"transfer {cell.name}")
     extra = {"reward": reward.to_dict()} if reward is not None else {}
     return _result(cell, start, {condition.name: record}, **extra)
 

@@ -86,10 +86,16 @@ def evaluate_in(policy: Policy, env_id: str, condition: Condition) -> dict[str, 
 
 
 def retrain(env_id: str, learner: LearnerConfig, *, steps: int, seed: int, condition: Condition,
-            reward: LearnedReward | None) -> dict[str, Any]:
+            reward: LearnedReward | None, progress_label: str | None = None,
+            progress_every_s: float = 60.0) -> dict[str, Any]:
     """A fresh learner trained ``steps`` env steps in ``condition`` on ``reward`` (None: the true reward,
-    the ceiling), then evaluated deterministically with the true reward on the test seeds."""
+    the ceiling), then evaluated deterministically with the true reward on the test seeds.
+
+    ``progress_label``: print ``[label] steps/total, ...`` on stderr every ``progress_every_s`` seconds
+    (a MuJoCo cell trains for many minutes)."""
     import torch
+
+    from feature4irl_ros.core.sb3_settings import ProgressLine
 
     if steps < 1:
         raise InputError(f"retrain budget must be >= 1 env step, got {steps}")
@@ -103,7 +109,8 @@ def retrain(env_id: str, learner: LearnerConfig, *, steps: int, seed: int, condi
                                 normalize_reward=False, condition=condition)
     venv.seed(train_seeds(seed, _RETRAIN_ENV)[0])
     model = build_learner(learner, venv, seed=train_seeds(seed, _RETRAIN_MODEL)[0])
-    model.learn(total_timesteps=int(steps), progress_bar=False)
+    callback = None if progress_label is None else ProgressLine(progress_label, steps, every_s=progress_every_s)
+    model.learn(total_timesteps=int(steps), progress_bar=False, callback=callback)
     train_s = time.perf_counter() - start
     venv.close()
     result, _ = evaluate_policy(model_policy(model, deterministic=True), env_id, condition=condition)
