@@ -92,3 +92,24 @@ def test_the_peer_script_keeps_the_transfer_contract(tmp_path: Path) -> None:
     refused = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert refused.returncode == 2 and "unknown perturbation key 'LINK_MASS_9'" in refused.stderr
     assert "Traceback" not in refused.stderr and "LINK_MASS_2" in refused.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not PEERS_PYTHON.exists(), reason="the peer venv is optional: bash tools/setup_peers.sh")
+def test_the_peer_script_runs_hopper_v5_demonstrations_on_the_peer_venvs_hopper_v4(tmp_path: Path) -> None:
+    """imitation's gymnasium 0.29 has no v5 envs: ``--peer-env Hopper-v4`` (the task table's
+    ``transfer.peer_env_id``) builds v4, the same model; without it the error names the option."""
+    demos, conditions, out = tmp_path / "hopper.npz", tmp_path / "conditions.json", tmp_path / "bc.json"
+    export_imitation(read_demonstrations(shipped_dir() / "Hopper-v5"), demos, discrete_actions=False)
+    conditions.write_text(json.dumps({"env_id": "Hopper-v5", "conditions": [
+        {"name": "model.body_mass[torso]=4.9", "perturb": {"model.body_mass[torso]": 4.9}, "reset_noise": 1.0}]}))
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "peers" / "run_peers.py"
+    command = [str(PEERS_PYTHON), str(script), "--demos", str(demos), "--method", "bc", "--seed", "0",
+               "--conditions", str(conditions), "--out", str(out)]
+    refused = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 2 and "--peer-env" in refused.stderr and "Traceback" not in refused.stderr
+    done = subprocess.run([*command, "--peer-env", "Hopper-v4"], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    result = json.loads(out.read_text())
+    assert (result["env_id"], result["sim_env_id"], result["demos"]) == ("Hopper-v5", "Hopper-v4", 25)
+    assert len(result["conditions"]["model.body_mass[torso]=4.9"]["returns"]) == 10

@@ -302,12 +302,14 @@ def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Pa
     assert taken is None and why.startswith("no ") and "seed1" in why
 
 
-def test_a_task_whose_peer_venv_lacks_the_env_leaves_the_peers_out(capsys) -> None:
-    """Hopper-v5's transfer entry has ``peers: false`` (imitation's gymnasium 0.29 has no v5)."""
-    from feature4irl_ros.cli.transfer import study_settings, task_methods
+def test_a_task_the_peer_venv_builds_under_another_id_passes_it_to_the_peers() -> None:
+    """Hopper-v5's transfer entry names Hopper-v4 (imitation's gymnasium 0.29 has no v5 envs) and the
+    generator's budget; both are part of a Hopper peer cell's config, and no other task's."""
+    from feature4irl_ros.cli.transfer_cells import Cell, cell_config
+    from feature4irl_ros.cli.transfer_peers import peer_options
 
-    methods = ["random", "expert", "ours", "ceiling", "bc", "gail", "airl"]
-    hopper = study_settings("Hopper-v5", _tiny_options())
-    assert task_methods("Hopper-v5", methods, hopper) == ["random", "expert", "ours", "ceiling"]
-    assert "bc, gail, airl left out" in capsys.readouterr().out
-    assert task_methods("Pendulum-v1", methods, study_settings("Pendulum-v1", _tiny_options())) == methods
+    hopper = peer_options("Hopper-v5")
+    assert hopper[:2] == ["--peer-env", "Hopper-v4"] and "--steps" in hopper
+    assert peer_options("Pendulum-v1") == []
+    assert cell_config(Cell("Hopper-v5", "gail", 0))["peer_options"] == hopper
+    assert "peer_options" not in cell_config(Cell("Pendulum-v1", "gail", 0))

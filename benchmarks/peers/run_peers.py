@@ -26,6 +26,11 @@ train a PPO generator and are evaluated every ``--eval-every`` env steps until t
 ``--threshold`` (default: the task table's; ``inf`` trains the whole budget) or ``--steps`` run out;
 ``env_steps_to_threshold`` counts the generator's env steps (null: not reached).
 
+``--peer-env ID`` builds that gymnasium id instead of the demonstrations' (whose task-table entry still
+gives the threshold and AIRL's retrain learner): Hopper-v5's demonstrations run on this venv's Hopper-v4,
+the same model file and observations, step for step; v4 also pays the healthy reward on the terminal
+step (Gymnasium PR #572), so an episode's return there is at most 1 above v5's.
+
 Settings (stated, zoo-like, the same on every task): PPO with batch 64, lr 4e-4, gamma 0.95, 5 epochs,
 256 steps × 8 envs per round; imitation's ``BasicRewardNet`` (GAIL) / ``BasicShapedRewardNet`` with a
 state-only base and the generator's discount (AIRL), both with ``RunningNorm``; demo batch 1024; 8
@@ -107,13 +112,14 @@ def check_env_id(env_id: str) -> None:
     try:
         gym.spec(env_id)
     except gym.error.Error as error:
-        raise InputError(f"{env_id} is not in gymnasium {gym.__version__} of the peer venv ({error}): the peers "
-                         "run on classic control (CartPole-v1, Acrobot-v1, Pendulum-v1); MuJoCo v5 envs need "
-                         "gymnasium >= 1.0, which imitation 1.0.1 does not support") from None
+        raise InputError(f"{env_id} is not in gymnasium {gym.__version__} of the peer venv ({error}): MuJoCo v5 "
+                         "envs need gymnasium >= 1.0, which imitation 1.0.1 does not support; pass --peer-env with "
+                         "the v4 id where its dynamics are the same (Hopper-v5: Hopper-v4)") from None
 
 
-def load_conditions(path: Path, env_id: str) -> dict[str, Condition]:
-    """``{name: Condition}`` of a conditions file, each checked by building its perturbed env once."""
+def load_conditions(path: Path, env_id: str, sim_id: str | None = None) -> dict[str, Condition]:
+    """``{name: Condition}`` of a conditions file for task ``env_id``, each checked by building its
+    perturbed env (of ``sim_id``, default ``env_id``) once."""
     example = json.dumps({"env_id": env_id, "conditions": [Condition().to_dict()]})
     if not Path(path).is_file():
         raise InputError(f"conditions file {path} does not exist: write one like {example}")
@@ -133,7 +139,7 @@ def load_conditions(path: Path, env_id: str) -> dict[str, Condition]:
         raise InputError(f"{path}: condition names must be unique and there must be at least one")
     for name, condition in conditions.items():
         try:
-            make_perturbed_env(env_id, condition.settings, condition.reset_noise).close()
+            make_perturbed_env(sim_id or env_id, condition.settings, condition.reset_noise).close()
         except InputError as error:
             raise InputError(f"{path}, condition '{name}': {error}") from None
     return conditions
@@ -228,11 +234,12 @@ def run_adversarial(method: str, env_id: str, trajectories: list[Trajectory], se
                      "returns": returns, "curve": curve}
 
 
-def retrain_on_airl_reward(trainer: AdversarialTrainer, env_id: str, condition: Condition, *, steps: int,
-                           seed: int, name: str) -> tuple[Any, LearnerConfig]:
-    """A fresh project learner trained ``steps`` env steps in ``condition``'s env on AIRL's ``reward_test``."""
+def retrain_on_airl_reward(trainer: AdversarialTrainer, env_id: str, sim_id: str, condition: Condition, *,
+                           steps: int, seed: int, name: str) -> tuple[Any, LearnerConfig]:
+    """A fresh project learner (task ``env_id``'s) trained ``steps`` env steps in ``condition``'s env
+    (of gymnasium id ``sim_id``) on AIRL's ``reward_test``."""
     config = LearnerConfig.from_task(env_id)
-    venv = DummyVecEnv([lambda: make_perturbed_env(env_id, condition.settings, condition.reset_noise)
+    venv = DummyVecEnv([lambda: make_perturbed_env(sim_id, condition.settings, condition.reset_noise)
                         for _ in range(config.n_envs)])
     venv.seed(seed)
     # unnormalised, as AIRL's own generator sees reward_train during training
@@ -251,8 +258,9 @@ def versions() -> dict[str, str]:
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Train once on the nominal demonstrations, then evaluate (or retrain, AIRL) in every condition."""
     env_id, trajectories = load_trajectories(args.demos)
-    check_env_id(env_id)
-    conditions = load_conditions(args.conditions, env_id) if args.conditions is not None else {}
+    sim_id = args.peer_env or env_id
+    check_env_id(sim_id)
+    conditions = load_conditions(args.conditions, env_id, sim_id) if args.conditions is not None else {}
     if conditions and args.method == "airl" and (args.retrain_steps is None or args.retrain_steps < 1):
         raise InputError("--method airl with --conditions retrains a learner in each condition: "
                          "give its budget with --retrain-steps B (env steps, the same B as ours)")
@@ -268,10 +276,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     rng = np.random.default_rng(args.seed)
     start = time.perf_counter()
     if args.method == "bc":
-        policy, train = run_bc(env_id, trajectories, rng)
+        policy, train = run_bc(sim_id, trajectories, rng)
         train["env_steps_to_threshold"] = 0 if np.mean(train["returns"]) >= threshold else None
     else:
-        trainer, train = run_adversarial(args.method, env_id, trajectories, args.seed, rng, steps=args.steps,
+        trainer, train = run_adversarial(args.method, sim_id, trajectories, args.seed, rng, steps=args.steps,
                                          eval_every=args.eval_every, threshold=threshold)
         policy = trainer.gen_algo
     train["wall_s"] = round(time.perf_counter() - start, 1)
@@ -281,10 +289,10 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         t0 = time.perf_counter()
         retrain_steps = 0
         if args.method == "airl":
-            policy, learner_config = retrain_on_airl_reward(trainer, env_id, condition, steps=args.retrain_steps,
-                                                            seed=args.seed, name=name)
+            policy, learner_config = retrain_on_airl_reward(trainer, env_id, sim_id, condition,
+                                                            steps=args.retrain_steps, seed=args.seed, name=name)
             retrain_steps = int(policy.num_timesteps)
-        returns = evaluate(policy, env_id, condition)
+        returns = evaluate(policy, sim_id, condition)
         results[name] = {"return_mean": float(np.mean(returns)), "return_std": float(np.std(returns)),
                          "returns": returns, "test_seeds": [EVAL_SEED_BASE + i for i in range(TEST_EPISODES)],
                          "retrain_steps": retrain_steps, "wall_s": round(time.perf_counter() - t0, 1),
@@ -294,7 +302,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                 "eval_every": args.eval_every, "retrain_steps": args.retrain_steps,
                 "generator": {"algo": "ppo", "gamma": GEN_GAMMA, "n_envs": GEN_N_ENVS, "n_steps": GEN_N_STEPS},
                 "retrain_learner": learner_config.to_dict() if learner_config is not None else None}
-    return {"env_id": env_id, "method": args.method, "seed": args.seed, "demos": len(trajectories),
+    return {"env_id": env_id, "sim_env_id": sim_id, "method": args.method, "seed": args.seed,
+            "demos": len(trajectories),
             "train": {key: train[key] for key in ("env_steps", "env_steps_to_threshold", "wall_s", "curve")}
             | {"return_mean": float(np.mean(train["returns"])), "return_std": float(np.std(train["returns"]))},
             "conditions": results, "settings": settings, "versions": versions(),
@@ -328,6 +337,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--conditions", type=Path, default=None, help="JSON of test conditions (see above)")
     parser.add_argument("--retrain-steps", type=int, default=None,
                         help="AIRL: env steps of the fresh learner retrained in each condition")
+    parser.add_argument("--peer-env", default=None, metavar="ID",
+                        help="the gymnasium id to build for the demonstrations' task (default: theirs; see above)")
     parser.add_argument("--out", type=Path, default=None, help="write the results as JSON here")
     args = parser.parse_args(argv)
     if args.steps < 1 or args.eval_every < 1 or (args.threshold is not None and math.isnan(args.threshold)):

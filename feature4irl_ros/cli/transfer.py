@@ -122,18 +122,7 @@ def study_settings(env_id: str, args: argparse.Namespace) -> dict[str, Any]:
     steps = int(args.budget if args.budget is not None else entry.get("retrain_steps", 50_000))
     if steps < 1:
         raise InputError(f"--budget {steps}: the retrain budget must be >= 1 env step")
-    return {"retrain_steps": steps, "irl_budget": budget, "conditions": conditions,
-            "peers": bool(entry.get("peers", True))}
-
-
-def task_methods(env_id: str, methods: list[str], entry: dict[str, Any]) -> list[str]:
-    """``methods`` less the peers where the task table's ``transfer.peers`` is false (the peer venv's
-    gymnasium lacks the env); says so when it drops any."""
-    if entry["peers"] or not set(methods) & set(PEERS):
-        return methods
-    why = task_settings(env_id).get("transfer", {}).get("_peers", "the task table's transfer.peers is false")
-    print(f"[transfer] {env_id}: bc, gail, airl left out: {why}", flush=True)
-    return [m for m in methods if m not in PEERS]
+    return {"retrain_steps": steps, "irl_budget": budget, "conditions": conditions}
 
 
 def check_conditions(env_id: str, conditions: list[Any]) -> None:
@@ -174,7 +163,7 @@ def _run(args: argparse.Namespace) -> int:
     cells_dir = out / "cells"
     cells_dir.mkdir(parents=True, exist_ok=True)
     cells = [cell for env_id, entry in settings.items()
-             for cell in make_cells(env_id, task_methods(env_id, methods, entry), seeds, entry["conditions"],
+             for cell in make_cells(env_id, methods, seeds, entry["conditions"],
                                     retrain_steps=entry["retrain_steps"], irl_budget=entry["irl_budget"])]
     print(f"[transfer] {len(cells)} cells -> {out} (backend {args.backend}"
           f"{', address ' + args.address if args.address else ''}); methods {' '.join(methods)}; "

@@ -90,6 +90,12 @@ def cell_config(cell: Cell) -> dict[str, Any]:
         config["learner"] = learner_config(cell.env_id).to_dict()
     if cell.method == "ours":
         config["reward"] = config_record(cell.irl_spec())
+    if cell.method in PEERS:
+        from feature4irl_ros.cli.transfer_peers import peer_options
+
+        options = peer_options(cell.env_id)
+        if options:  # only where the task table sets any, so the peer cells of before still match
+            config["peer_options"] = options
     return json.loads(json.dumps(config))
 
 

@@ -79,6 +79,19 @@ def export_demos(env_id: str, path: Path) -> dict[str, int]:
     return export_imitation(read_demonstrations(shipped_bag(env_id)), path, discrete_actions=discrete)
 
 
+PEER_OPTIONS = {"peer_env_id": "--peer-env", "peer_steps": "--steps", "peer_eval_every": "--eval-every"}
+
+
+def peer_options(env_id: str) -> list[str]:
+    """run_peers.py options from the task table's ``transfer`` entry: ``peer_env_id`` (the id the peer
+    venv builds for ``env_id``; its gymnasium 0.29 has no v5 envs), ``peer_steps`` and ``peer_eval_every``
+    (GAIL's and AIRL's generator budget and evaluation interval, default 2e5 and 8192 env steps)."""
+    from feature4irl_ros.core.tasks import task_settings
+
+    entry = task_settings(env_id).get("transfer", {})
+    return [item for key, flag in PEER_OPTIONS.items() if key in entry for item in (flag, str(entry[key]))]
+
+
 def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, Any]:
     """One peer method, one seed, every condition of the cell (a subprocess in the peer venv)."""
     from feature4irl_ros.cli.transfer_cells import Cell, _result
@@ -91,7 +104,7 @@ def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, 
     conditions.write_text(json.dumps({"env_id": cell.env_id, "conditions": list(cell.conditions)}, indent=1))
     command = [python, str(peers_script()), "--demos", str(demos), "--method", cell.method, "--seed",
                str(cell.seed), "--conditions", str(conditions), "--retrain-steps", str(cell.retrain_steps),
-               "--out", str(report)]
+               "--out", str(report), *peer_options(cell.env_id)]
     returncode, tail = run_streaming(command, work / "log.txt", cell.name)
     if returncode != 0 or not report.is_file():
         raise RuntimeError(f"{cell.name}: run_peers.py exited {returncode} (log {work / 'log.txt'}):\n"
