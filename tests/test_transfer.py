@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 from helpers.processes import children_of, default_sigint, is_alive
@@ -253,23 +254,23 @@ def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_line
     assert (code, tail) == (3, ["boom"])
 
 
+def _study_options(**given: Any) -> argparse.Namespace:
+    """The options ``study_settings`` reads, all unset but ``given``."""
+    unset = dict.fromkeys(("perturb", "reset_noise", "irl_budget", "irl_epochs", "irl_steps", "budget"))
+    return argparse.Namespace(**{**unset, **given})
+
+
 def test_the_cartpole_study_runs_its_irl_without_the_grids_wall_time_cap() -> None:
     """The IRL cells' θ must not depend on the machine's load: CartPole's transfer entry drops the
     grid's 150 s cap (epochs and the gap rule stop it); other tasks keep the grid's full budget."""
     from feature4irl_ros.cli.experiments import grid_budget
     from feature4irl_ros.cli.transfer import study_settings
 
-    options = argparse.Namespace(perturb=None, reset_noise=None, irl_budget=None, irl_epochs=None, irl_steps=None,
-                                 budget=None)
+    options = _study_options()
     cartpole = study_settings("CartPole-v1", options)["irl_budget"]
     assert grid_budget("CartPole-v1", quick=False)["max_wall_s"] == 150
     assert cartpole == {**grid_budget("CartPole-v1", quick=False), "max_wall_s": None}
     assert study_settings("Pendulum-v1", options)["irl_budget"] == grid_budget("Pendulum-v1", quick=False)
-
-
-def _tiny_options() -> argparse.Namespace:
-    return argparse.Namespace(perturb=None, reset_noise=None, irl_budget=None, irl_epochs=1, irl_steps=512,
-                              budget=1024)
 
 
 @pytest.mark.slow
@@ -280,7 +281,7 @@ def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Pa
     from feature4irl_ros.cli.transfer import study_settings
     from feature4irl_ros.cli.transfer_cells import Cell, irl_from_grid
 
-    budget = study_settings("CartPole-v1", _tiny_options())["irl_budget"]
+    budget = study_settings("CartPole-v1", _study_options(irl_epochs=1, irl_steps=512, budget=1024))["irl_budget"]
     cell = Cell("CartPole-v1", "irl", 0, irl_budget=budget)
     grid_dir = tmp_path / "grid"
     (grid,) = run_grid([cell.irl_spec()], grid_dir, workers=1)

@@ -33,6 +33,7 @@ from feature4irl_ros.cli.experiments import (
     config_record,
     stale_reason,
 )
+from feature4irl_ros.cli.transfer_peers import peer_options
 from feature4irl_ros.errors import InputError
 
 REFERENCES = ("random", "expert")
@@ -91,8 +92,6 @@ def cell_config(cell: Cell) -> dict[str, Any]:
     if cell.method == "ours":
         config["reward"] = config_record(cell.irl_spec())
     if cell.method in PEERS:
-        from feature4irl_ros.cli.transfer_peers import peer_options
-
         options = peer_options(cell.env_id)
         if options:  # only where the task table sets any, so the peer cells of before still match
             config["peer_options"] = options
