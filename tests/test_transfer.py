@@ -314,3 +314,13 @@ def test_a_task_the_peer_venv_builds_under_another_id_passes_it_to_the_peers() -
     assert peer_options("Pendulum-v1") == []
     assert cell_config(Cell("Hopper-v5", "gail", 0))["peer_options"] == hopper
     assert "peer_options" not in cell_config(Cell("Pendulum-v1", "gail", 0))
+
+
+def test_a_peer_cell_records_its_command_without_the_machines_folders(tmp_path: Path) -> None:
+    """Paths under the working folder become relative; others and plain options stay as they were."""
+    from feature4irl_ros.cli.transfer_peers import portable_command
+
+    command = [str(tmp_path / ".venv-peers/bin/python"), str(tmp_path / "benchmarks/peers/run_peers.py"),
+               "--seed", "0", "/usr/bin/env", "--out", str(tmp_path / "results/x/result.json")]
+    assert portable_command(command, tmp_path) == [".venv-peers/bin/python", "benchmarks/peers/run_peers.py",
+                                                   "--seed", "0", "/usr/bin/env", "--out", "results/x/result.json"]

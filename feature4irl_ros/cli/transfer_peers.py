@@ -111,7 +111,15 @@ def run_peer(cell_dict: dict[str, Any], out_dir: str, python: str) -> dict[str, 
                            + "\n".join(tail))
     peer = json.loads(report.read_text())
     return _result(cell, start, dict(peer["conditions"]), train=peer.get("train", {}),
-                   peer_versions=peer.get("versions", {}), command=command)
+                   peer_versions=peer.get("versions", {}), command=portable_command(command))
+
+
+def portable_command(command: list[str], root: Path | None = None) -> list[str]:
+    """``command`` with absolute paths under ``root`` (default: the working folder) made relative to it,
+    so a committed cell does not name the machine's folders."""
+    base = (root or Path.cwd()).resolve()
+    return [str(Path(arg).relative_to(base)) if Path(arg).is_absolute() and Path(arg).is_relative_to(base)
+            else arg for arg in command]
 
 
 def run_streaming(command: list[str], log: Path, label: str, *, tail_lines: int = 15) -> tuple[int, list[str]]:
