@@ -243,3 +243,21 @@ def test_zero_theta_init_trains_the_first_epoch_on_a_zero_reward() -> None:
     np.testing.assert_allclose(first.theta, 0.2 * np.array(first.gap))  # the first step is α·(μ_e − μ_a)
     with pytest.raises(InputError, match="theta_init"):
         IrlConfig(theta_init="normal")
+
+
+def test_feature_expectations_from_the_training_episodes_cost_no_extra_env_steps() -> None:
+    """``mu_learner_from="training"``: env_steps are the learner's alone, and μ_learner comes from the same
+    episodes whose true returns the epoch reports (CartPole pays 1 a step; the constant counts states)."""
+    fs = FeatureSet.from_names(CARTPOLE_NAMES, state_dim=4, env_id="CartPole-v1")
+    demos = _cartpole_demos()
+    runs = {source: MaxEntIRL("CartPole-v1", fs, demos, seed=7,
+                              irl=IrlConfig.from_task("CartPole-v1", epochs=2, mu_learner_from=source, **TINY_IRL),
+                              learner=LearnerConfig.from_task("CartPole-v1", **TINY_PPO)).run().history
+            for source in ("rollouts", "training")}
+    assert [h.env_steps for h in runs["training"]] == [256, 512]
+    assert runs["rollouts"][0].env_steps > 256  # + the 4 rollouts' steps
+    mu_e_constant = float(np.mean(demos.lengths))
+    for stats in runs["training"]:
+        np.testing.assert_allclose(mu_e_constant - stats.gap[-1], stats.true_return_mean + 1.0)
+    with pytest.raises(InputError, match="mu_learner_from"):
+        IrlConfig(mu_learner_from="replay")

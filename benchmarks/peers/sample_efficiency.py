@@ -65,12 +65,38 @@ def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
     return demos, out
 
 
+def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as LearnerConfig overrides: a LearnerConfig field (``gamma``, ``n_envs``, ...)
+    or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...); VALUE parsed as JSON, else text."""
+    import dataclasses
+
+    from feature4irl_ros.core.learners import LearnerConfig
+    from feature4irl_ros.errors import InputError
+
+    fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
+    overrides: dict[str, Any] = {}
+    algo_kwargs: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key:
+            raise InputError(f"--ours-learner {pair!r}: write KEY=VALUE, e.g. gamma=0.95 or n_steps=256")
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError:
+            value = text
+        (overrides if key in fields else algo_kwargs)[key] = value
+    return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
+
+
 def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, timesteps_per_epoch: int | None = None,
-             num_rollouts: int = 20) -> dict[str, Any]:
+             num_rollouts: int = 20, learner_settings: dict[str, Any] | None = None,
+             mu_learner_from: str = "rollouts") -> dict[str, Any]:
     """MaxEnt IRL with the proposed features until the per-epoch held-out return reaches ``threshold``.
 
     ``timesteps_per_epoch``: learner steps per IRL epoch (None = the ``full`` grid's); ``num_rollouts``:
-    episodes per epoch that estimate the learner's feature expectations (counted as env steps).
+    episodes per epoch that estimate the learner's feature expectations (counted as env steps);
+    ``learner_settings``: overrides of the task table's learner (:func:`learner_overrides`);
+    ``mu_learner_from``: ``"training"`` estimates μ_learner from the learner's training episodes instead.
     """
     import torch
 
@@ -85,9 +111,9 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, 
     selection_s = time.perf_counter() - start
     per_epoch = timesteps_per_epoch or int(grid_budget(env_id, quick=False)["timesteps_per_epoch"])
     irl = IrlConfig.from_task(env_id, epochs=max(1, math.ceil(cap / per_epoch)), num_rollouts=num_rollouts,
-                              eval_episodes=10,
+                              eval_episodes=10, mu_learner_from=mu_learner_from,
                               stop_rel_gap=None, max_wall_s=None)
-    learner = LearnerConfig.from_task(env_id, timesteps_per_epoch=per_epoch)
+    learner = LearnerConfig.from_task(env_id, timesteps_per_epoch=per_epoch, **dict(learner_settings or {}))
     stop = threading.Event()
     curve: list[tuple[int, float]] = []
     reached: list[int] = []
@@ -105,7 +131,7 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, 
     MaxEntIRL(env_id, features, demos, seed=seed, irl=irl, learner=learner, on_epoch=on_epoch, stop=stop).run()
     return {"env_steps_to_threshold": reached[0] if reached else None, "env_steps": curve[-1][0] if curve else 0,
             "cap": cap, "curve": curve, "features": list(features.names), "timesteps_per_epoch": per_epoch,
-            "num_rollouts": num_rollouts,
+            "num_rollouts": num_rollouts, "mu_learner_from": mu_learner_from, "learner": learner.to_dict(),
             "selection_wall_s": round(selection_s, 1), "irl_wall_s": round(time.perf_counter() - irl_start, 1),
             "wall_s": round(time.perf_counter() - start, 1)}
 
@@ -160,12 +186,20 @@ def main(argv: list[str] | None = None) -> int:
                         help="ours: learner env steps per IRL epoch (default: the full grid's)")
     parser.add_argument("--ours-rollouts", type=int, default=20,
                         help="ours: episodes per epoch that estimate the feature expectations")
+    parser.add_argument("--ours-learner", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="ours: learner settings over the task table's (LearnerConfig fields such as gamma, "
+                             "n_envs, batch_size, policy_learning_rate, net_arch=[64,64]; others go to the SB3 "
+                             "constructor: n_steps, n_epochs, gae_lambda, ...)")
+    parser.add_argument("--ours-mu-from", choices=("rollouts", "training"), default="rollouts",
+                        help="ours: estimate the learner's feature expectations from --ours-rollouts extra "
+                             "episodes (counted) or from the episodes it finished while training")
+    parser.add_argument("--no-gail", action="store_true", help="run ours only (no ratio is printed)")
     parser.add_argument("--eval-every", type=int, default=8192, help="GAIL: generator env steps between evaluations")
     parser.add_argument("--peers-python", type=Path, default=REPO / ".venv-peers" / "bin" / "python")
     parser.add_argument("--work", type=Path, default=REPO / "build" / "peers", help="exports and GAIL's R.json")
     parser.add_argument("--out", type=Path, default=None, help="write every figure as JSON here")
     args = parser.parse_args(argv)
-    if not args.peers_python.exists():
+    if not args.no_gail and not args.peers_python.exists():
         print(f"error: no peer venv at {args.peers_python}: build it with `bash tools/setup_peers.sh` "
               "or pass --peers-python", file=sys.stderr)
         return 2
@@ -178,15 +212,20 @@ def main(argv: list[str] | None = None) -> int:
                               "budgets": {"ours_max_env_steps": ours_cap, "gail_max_env_steps": gail_cap,
                                           "gail_eval_every": args.eval_every,
                                           "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
-                                          "ours_rollouts": args.ours_rollouts},
+                                          "ours_rollouts": args.ours_rollouts,
+                                          "ours_learner": args.ours_learner, "ours_mu_from": args.ours_mu_from},
                               "machine": {"cpus": os.cpu_count(), "load_1m_start": os.getloadavg()[0],
                                           "platform": platform.platform()}, "versions": versions(), "tasks": {}}
     start = time.perf_counter()
     lines: dict[str, Any] = {"seeds": ",".join(map(str, args.seeds)), "ours_max_env_steps": ours_cap,
                              "gail_max_env_steps": gail_cap, "gail_eval_every": args.eval_every,
                              "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
-                             "ours_rollouts": args.ours_rollouts}
+                             "ours_rollouts": args.ours_rollouts,
+                             "ours_learner": " ".join(args.ours_learner) or "task table",
+                             "ours_mu_from": args.ours_mu_from}
+    sides = ("ours",) if args.no_gail else ("ours", "gail")
     try:
+        learner_settings = learner_overrides(args.ours_learner)
         for env_id in args.tasks:
             threshold = task_settings(env_id).get("threshold")
             if threshold is None:
@@ -194,29 +233,37 @@ def main(argv: list[str] | None = None) -> int:
             demos, demos_file = export_demos(env_id, args.work / f"{env_id}.npz")
             runs = {}
             for seed in args.seeds:
-                ours = run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold),
-                                timesteps_per_epoch=args.ours_timesteps_per_epoch, num_rollouts=args.ours_rollouts)
-                gail = run_gail(args.peers_python, demos_file, seed, cap=gail_cap, eval_every=args.eval_every,
-                                out=args.work / f"gail-{env_id}-seed{seed}.json")
-                runs[seed] = {"ours": ours, "gail": gail}
+                runs[seed] = {"ours": run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold),
+                                               timesteps_per_epoch=args.ours_timesteps_per_epoch,
+                                               num_rollouts=args.ours_rollouts, learner_settings=learner_settings,
+                                               mu_learner_from=args.ours_mu_from)}
+                if "gail" in sides:
+                    runs[seed]["gail"] = run_gail(args.peers_python, demos_file, seed, cap=gail_cap,
+                                                  eval_every=args.eval_every,
+                                                  out=args.work / f"gail-{env_id}-seed{seed}.json")
                 t = f"{tag(env_id)}_seed{seed}"
-                for side, run, cap in (("ours", ours, ours_cap), ("gail", gail, gail_cap)):
+                for side, cap in (("ours", ours_cap), ("gail", gail_cap))[:len(sides)]:
+                    run = runs[seed][side]
                     steps = run["env_steps_to_threshold"]
                     lines[f"{t}_{side}_env_steps_to_threshold"] = steps if steps is not None \
                         else f"{NOT_REACHED} (cap {cap})"
                     lines[f"{t}_{side}_wall_s"] = run["wall_s"]
             t = tag(env_id)
             ours_mean = summary([r["ours"]["env_steps_to_threshold"] for r in runs.values()], ours_cap)
-            gail_mean = summary([r["gail"]["env_steps_to_threshold"] for r in runs.values()], gail_cap)
-            missing = [side for side, mean in (("ours", ours_mean), ("gail", gail_mean)) if not isinstance(mean, float)]
-            ratio = ours_mean / gail_mean if isinstance(ours_mean, float) and isinstance(gail_mean, float) \
-                else f"n/a ({' and '.join(missing)} {NOT_REACHED})"
             lines.update({f"{t}_threshold": threshold, f"{t}_demo_episodes": len(demos),
-                          f"{t}_ours_env_steps_to_threshold": ours_mean, f"{t}_gail_env_steps_to_threshold": gail_mean,
-                          f"{t}_steps_ratio_ours_over_gail": round(ratio, 3) if isinstance(ratio, float) else ratio})
+                          f"{t}_ours_env_steps_to_threshold": ours_mean})
             record["tasks"][env_id] = {"threshold": threshold, "demo_episodes": len(demos), "runs": runs,
-                                       "ours_env_steps_to_threshold": ours_mean,
-                                       "gail_env_steps_to_threshold": gail_mean, "steps_ratio_ours_over_gail": ratio}
+                                       "ours_env_steps_to_threshold": ours_mean}
+            if "gail" in sides:
+                gail_mean = summary([r["gail"]["env_steps_to_threshold"] for r in runs.values()], gail_cap)
+                missing = [side for side, mean in (("ours", ours_mean), ("gail", gail_mean))
+                           if not isinstance(mean, float)]
+                ratio = ours_mean / gail_mean if isinstance(ours_mean, float) and isinstance(gail_mean, float) \
+                    else f"n/a ({' and '.join(missing)} {NOT_REACHED})"
+                lines.update({f"{t}_gail_env_steps_to_threshold": gail_mean, f"{t}_steps_ratio_ours_over_gail":
+                              round(ratio, 3) if isinstance(ratio, float) else ratio})
+                record["tasks"][env_id].update({"gail_env_steps_to_threshold": gail_mean,
+                                                "steps_ratio_ours_over_gail": ratio})
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -25,6 +25,7 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from feature4irl_ros.core.checkpoint import RunDirectory, restore_rng_state
 from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.core.episode_recorder import EpisodeRecorder
 from feature4irl_ros.core.evaluation import (
     EvalResult,
     check_disjoint_from_eval,
@@ -63,6 +64,7 @@ STEP_RULES = ("raw", "relative")
 FEATURE_SCALINGS = ("none", "expert_std")
 THETA_INITS = ("uniform", "zero")
 ACTION_FEATURES = ("", "squares")
+MU_LEARNER_SOURCES = ("rollouts", "training")
 # Tags of the seed streams derived from the run seed (one stream per use, so they never coincide).
 _THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
 
@@ -94,7 +96,10 @@ class IrlConfig:
     policy and the first step points from them towards the expert). ``action_features``: ``""``
     (a reward of the state only, as in the paper) or ``"squares"`` (append ``a_j²`` per action entry,
     :class:`~feature4irl_ros.core.reward_wrapper.WithActionSquares`: a learned control cost; continuous
-    actions only).
+    actions only). ``mu_learner_from``: ``"rollouts"`` (``num_rollouts`` extra episodes of the trained
+    policy estimate μ_learner, counted in ``env_steps``) or ``"training"`` (the episodes the learner
+    finished while training this epoch, :class:`~feature4irl_ros.core.episode_recorder.EpisodeRecorder`,
+    as GAIL reuses its generator's samples; an epoch in which none finished falls back to rollouts).
     """
 
     epochs: int = 100
@@ -115,8 +120,12 @@ class IrlConfig:
     feature_scaling: str = "none"
     theta_init: str = "uniform"
     action_features: str = ""
+    mu_learner_from: str = "rollouts"
 
     def __post_init__(self) -> None:
+        if self.mu_learner_from not in MU_LEARNER_SOURCES:
+            raise InputError(f"unknown mu_learner_from '{self.mu_learner_from}': choose one of "
+                             f"{', '.join(MU_LEARNER_SOURCES)}")
         if self.action_features not in ACTION_FEATURES:
             raise InputError(f"unknown action_features '{self.action_features}': choose '' (none) or 'squares'")
         if self.theta_init not in THETA_INITS:
@@ -322,6 +331,8 @@ class MaxEntIRL:
         history: list[EpochStats] = []
         venv = make_reward_venv(self.env_id, self.features, theta, n_envs=lcfg.n_envs,
                                 normalize_reward=cfg.normalize_reward)
+        recorder = EpisodeRecorder(venv) if cfg.mu_learner_from == "training" else None
+        learner_env = venv if recorder is None else recorder
         model: BaseAlgorithm | None = None
         first_epoch, env_steps, wall_offset = 1, 0, 0.0
         if self.run_dir is not None:
@@ -334,7 +345,7 @@ class MaxEntIRL:
                 wall_offset = float(ckpt.state["wall_s"])
                 first_epoch = ckpt.epoch + 1
                 venv.set_theta(theta)
-                model = load_learner(lcfg, str(ckpt.policy_path), venv)
+                model = load_learner(lcfg, str(ckpt.policy_path), learner_env)
                 if ckpt.replay_buffer_path is not None and isinstance(model, OffPolicyAlgorithm):
                     model.load_replay_buffer(ckpt.replay_buffer_path)
                 restore_rng_state(ckpt.rng, model)
@@ -359,12 +370,14 @@ class MaxEntIRL:
             self._phase("training", epoch)
             t0 = time.perf_counter()
             if model is None or lcfg.retrain == "fresh":
-                model = build_learner(lcfg, venv, seed=train_seeds(self.seed, _MODEL, epoch)[0])
+                model = build_learner(lcfg, learner_env, seed=train_seeds(self.seed, _MODEL, epoch)[0])
             else:
                 model._last_obs = None  # reset envs from this epoch's seeds (same after a resume)
                 if isinstance(model, OffPolicyAlgorithm):
                     _relabel_replay_buffer(model, self.features, theta, normalize=cfg.normalize_reward)
             steps_before = model.num_timesteps
+            if recorder is not None:
+                recorder.start()
             model.learn(total_timesteps=lcfg.timesteps_per_epoch, reset_num_timesteps=lcfg.retrain == "fresh",
                         callback=_StopCallback(self.stop), progress_bar=False)
             if self.stop.is_set():
@@ -373,10 +386,12 @@ class MaxEntIRL:
             train_s = time.perf_counter() - t0
             env_steps += model.num_timesteps - steps_before
             self._phase("rollouts", epoch)
-            seeds = train_seeds(self.seed, _ROLLOUT, epoch, n=cfg.num_rollouts)
-            rollouts = collect_episodes(model_policy(model, deterministic=cfg.rollout_deterministic), self.env_id,
-                                        seeds, n_parallel=lcfg.n_envs)
-            env_steps += int(rollouts.lengths.sum() - len(rollouts))
+            rollouts = None if recorder is None else recorder.take(env_id=self.env_id)
+            if rollouts is None:
+                seeds = train_seeds(self.seed, _ROLLOUT, epoch, n=cfg.num_rollouts)
+                rollouts = collect_episodes(model_policy(model, deterministic=cfg.rollout_deterministic),
+                                            self.env_id, seeds, n_parallel=lcfg.n_envs)
+                env_steps += int(rollouts.lengths.sum() - len(rollouts))
             self._phase("update", epoch)
             mu_a = feature_expectations(self.features, rollouts, gamma=cfg.feature_gamma)
             gap = mu_e - mu_a
@@ -423,7 +438,7 @@ class MaxEntIRL:
             if best is not None and best[1] == best_epoch:
                 model.policy.load_state_dict(best[2])
             elif self.run_dir is not None and best_epoch != history[-1].epoch:
-                model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), venv)
+                model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), learner_env)
         return IrlResult(theta=self.in_feature_units(theta), best_epoch=best_epoch, model=model, history=history,
                          expert_feature_expectations=mu_e,
                          stopped=stopped, converged=converged, wall_s=wall_offset + time.perf_counter() - start)
