@@ -88,15 +88,37 @@ def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
 
 
+def irl_overrides(pairs: Sequence[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as IrlConfig overrides (``learning_rate=0.1``, ``step_rule=relative``, ...);
+    VALUE parsed as JSON, else text. A key that is no IrlConfig field is an InputError naming the fields."""
+    import dataclasses
+
+    from feature4irl_ros.core.maxent import IrlConfig
+    from feature4irl_ros.errors import InputError
+
+    fields = sorted(f.name for f in dataclasses.fields(IrlConfig))
+    overrides: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or key not in fields:
+            raise InputError(f"--ours-irl {pair!r}: write KEY=VALUE with KEY one of {', '.join(fields)}")
+        try:
+            overrides[key] = json.loads(text)
+        except json.JSONDecodeError:
+            overrides[key] = text
+    return overrides
+
+
 def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, timesteps_per_epoch: int | None = None,
              num_rollouts: int = 20, learner_settings: dict[str, Any] | None = None,
-             mu_learner_from: str = "rollouts") -> dict[str, Any]:
+             mu_learner_from: str = "rollouts", irl_settings: dict[str, Any] | None = None) -> dict[str, Any]:
     """MaxEnt IRL with the proposed features until the per-epoch held-out return reaches ``threshold``.
 
     ``timesteps_per_epoch``: learner steps per IRL epoch (None = the ``full`` grid's); ``num_rollouts``:
     episodes per epoch that estimate the learner's feature expectations (counted as env steps);
     ``learner_settings``: overrides of the task table's learner (:func:`learner_overrides`);
-    ``mu_learner_from``: ``"training"`` estimates μ_learner from the learner's training episodes instead.
+    ``mu_learner_from``: ``"training"`` estimates μ_learner from the learner's training episodes instead;
+    ``irl_settings``: overrides of the task table's IRL loop (:func:`irl_overrides`).
     """
     import torch
 
@@ -110,9 +132,9 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, 
     features = baseline_feature_set("proposed", env_id, demos=demos, seed=seed)
     selection_s = time.perf_counter() - start
     per_epoch = timesteps_per_epoch or int(grid_budget(env_id, quick=False)["timesteps_per_epoch"])
-    irl = IrlConfig.from_task(env_id, epochs=max(1, math.ceil(cap / per_epoch)), num_rollouts=num_rollouts,
-                              eval_episodes=10, mu_learner_from=mu_learner_from,
-                              stop_rel_gap=None, max_wall_s=None)
+    irl = IrlConfig.from_task(env_id, **{"epochs": max(1, math.ceil(cap / per_epoch)), "num_rollouts": num_rollouts,
+                                         "eval_episodes": 10, "mu_learner_from": mu_learner_from,
+                                         "stop_rel_gap": None, "max_wall_s": None, **dict(irl_settings or {})})
     learner = LearnerConfig.from_task(env_id, timesteps_per_epoch=per_epoch, **dict(learner_settings or {}))
     stop = threading.Event()
     curve: list[tuple[int, float]] = []
@@ -132,6 +154,7 @@ def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, 
     return {"env_steps_to_threshold": reached[0] if reached else None, "env_steps": curve[-1][0] if curve else 0,
             "cap": cap, "curve": curve, "features": list(features.names), "timesteps_per_epoch": per_epoch,
             "num_rollouts": num_rollouts, "mu_learner_from": mu_learner_from, "learner": learner.to_dict(),
+            "irl": dict(irl_settings or {}),
             "selection_wall_s": round(selection_s, 1), "irl_wall_s": round(time.perf_counter() - irl_start, 1),
             "wall_s": round(time.perf_counter() - start, 1)}
 
@@ -193,6 +216,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ours-mu-from", choices=("rollouts", "training"), default="rollouts",
                         help="ours: estimate the learner's feature expectations from --ours-rollouts extra "
                              "episodes (counted) or from the episodes it finished while training")
+    parser.add_argument("--ours-irl", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="ours: IRL loop settings over the task table's (IrlConfig fields such as "
+                             "learning_rate, learning_decay, step_rule=relative, feature_scaling=expert_std)")
     parser.add_argument("--no-gail", action="store_true", help="run ours only (no ratio is printed)")
     parser.add_argument("--eval-every", type=int, default=8192, help="GAIL: generator env steps between evaluations")
     parser.add_argument("--peers-python", type=Path, default=REPO / ".venv-peers" / "bin" / "python")
@@ -213,7 +239,8 @@ def main(argv: list[str] | None = None) -> int:
                                           "gail_eval_every": args.eval_every,
                                           "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
                                           "ours_rollouts": args.ours_rollouts,
-                                          "ours_learner": args.ours_learner, "ours_mu_from": args.ours_mu_from},
+                                          "ours_learner": args.ours_learner, "ours_mu_from": args.ours_mu_from,
+                                          "ours_irl": args.ours_irl},
                               "machine": {"cpus": os.cpu_count(), "load_1m_start": os.getloadavg()[0],
                                           "platform": platform.platform()}, "versions": versions(), "tasks": {}}
     start = time.perf_counter()
@@ -222,10 +249,11 @@ def main(argv: list[str] | None = None) -> int:
                              "ours_timesteps_per_epoch": args.ours_timesteps_per_epoch or "grid",
                              "ours_rollouts": args.ours_rollouts,
                              "ours_learner": " ".join(args.ours_learner) or "task table",
-                             "ours_mu_from": args.ours_mu_from}
+                             "ours_mu_from": args.ours_mu_from, "ours_irl": " ".join(args.ours_irl) or "task table"}
     sides = ("ours",) if args.no_gail else ("ours", "gail")
     try:
         learner_settings = learner_overrides(args.ours_learner)
+        irl_settings = irl_overrides(args.ours_irl)
         for env_id in args.tasks:
             threshold = task_settings(env_id).get("threshold")
             if threshold is None:
@@ -236,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
                 runs[seed] = {"ours": run_ours(env_id, demos, seed, cap=ours_cap, threshold=float(threshold),
                                                timesteps_per_epoch=args.ours_timesteps_per_epoch,
                                                num_rollouts=args.ours_rollouts, learner_settings=learner_settings,
-                                               mu_learner_from=args.ours_mu_from)}
+                                               mu_learner_from=args.ours_mu_from, irl_settings=irl_settings)}
                 if "gail" in sides:
                     runs[seed]["gail"] = run_gail(args.peers_python, demos_file, seed, cap=gail_cap,
                                                   eval_every=args.eval_every,
