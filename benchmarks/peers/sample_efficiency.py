@@ -65,48 +65,46 @@ def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
     return demos, out
 
 
+def key_values(pairs: Sequence[str], flag: str, valid: Sequence[str] | None = None) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as a dict, VALUE parsed as JSON, else kept as text; a pair without ``=`` or
+    (when ``valid`` is given) with another key is an InputError naming ``flag`` and the valid keys."""
+    from feature4irl_ros.errors import InputError
+
+    values: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key or (valid is not None and key not in valid):
+            keys = f"KEY one of {', '.join(valid)}" if valid is not None else "e.g. gamma=0.95 or n_steps=256"
+            raise InputError(f"{flag} {pair!r}: write KEY=VALUE, {keys}")
+        try:
+            values[key] = json.loads(text)
+        except json.JSONDecodeError:
+            values[key] = text
+    return values
+
+
 def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``KEY=VALUE`` pairs as LearnerConfig overrides: a LearnerConfig field (``gamma``, ``n_envs``, ...)
-    or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...); VALUE parsed as JSON, else text."""
+    or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...)."""
     import dataclasses
 
     from feature4irl_ros.core.learners import LearnerConfig
-    from feature4irl_ros.errors import InputError
 
     fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
-    overrides: dict[str, Any] = {}
-    algo_kwargs: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key:
-            raise InputError(f"--ours-learner {pair!r}: write KEY=VALUE, e.g. gamma=0.95 or n_steps=256")
-        try:
-            value = json.loads(text)
-        except json.JSONDecodeError:
-            value = text
-        (overrides if key in fields else algo_kwargs)[key] = value
+    values = key_values(pairs, "--ours-learner")
+    overrides = {key: value for key, value in values.items() if key in fields}
+    algo_kwargs = {key: value for key, value in values.items() if key not in fields}
     return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
 
 
 def irl_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``KEY=VALUE`` pairs as IrlConfig overrides (``learning_rate=0.1``, ``step_rule=relative``, ...);
-    VALUE parsed as JSON, else text. A key that is no IrlConfig field is an InputError naming the fields."""
+    a key that is no IrlConfig field is an InputError naming the fields."""
     import dataclasses
 
     from feature4irl_ros.core.maxent import IrlConfig
-    from feature4irl_ros.errors import InputError
 
-    fields = sorted(f.name for f in dataclasses.fields(IrlConfig))
-    overrides: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or key not in fields:
-            raise InputError(f"--ours-irl {pair!r}: write KEY=VALUE with KEY one of {', '.join(fields)}")
-        try:
-            overrides[key] = json.loads(text)
-        except json.JSONDecodeError:
-            overrides[key] = text
-    return overrides
+    return key_values(pairs, "--ours-irl", sorted(f.name for f in dataclasses.fields(IrlConfig)))
 
 
 def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, timesteps_per_epoch: int | None = None,
