@@ -13,7 +13,10 @@ grid's timesteps per epoch (``--ours-timesteps-per-epoch``); its env steps are t
 20 rollouts per epoch (``--ours-rollouts``) that estimate the feature expectations; evaluated once
 per epoch (``stop_rel_gap``/``max_wall_s`` off, so only the threshold or the cap ends it). GAIL:
 ``run_peers.py``'s stated settings, evaluated every ``--eval-every`` generator env steps. A side that
-does not reach the threshold reports ``not reached`` and its cap. Prints ``name=value`` lines
+does not reach the threshold reports ``not reached`` and its cap. ``--ours-mu-from training`` takes
+ours' feature expectations from its training episodes instead of the counted rollouts;
+``--ours-learner`` and ``--ours-irl`` override the task table's learner and IRL settings
+(``KEY=VALUE``); ``--no-gail`` runs ours alone. Prints ``name=value`` lines
 (``<tag>_ours_env_steps_to_threshold``, ``<tag>_gail_env_steps_to_threshold``,
 ``<tag>_steps_ratio_ours_over_gail``, wall times, seeds, budgets).
 """
