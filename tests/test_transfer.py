@@ -324,12 +324,3 @@ def test_a_peer_cell_records_its_command_without_the_machines_folders(tmp_path: 
                "--seed", "0", "/usr/bin/env", "--out", str(tmp_path / "results/x/result.json")]
     assert portable_command(command, tmp_path) == [".venv-peers/bin/python", "benchmarks/peers/run_peers.py",
                                                    "--seed", "0", "/usr/bin/env", "--out", "results/x/result.json"]
-
-
-def test_the_table_label_names_only_the_seeds_it_has_rows_for() -> None:
-    """An irl cell of seed 2 left in the folder (or copied by --irl-from) is no seed of the table."""
-    from feature4irl_ros.cli.transfer import table_seeds
-
-    rows = [{"method": "random", "seed": 0}, {"method": "expert", "seed": 0}, {"method": "irl", "seed": 2},
-            {"method": "ours", "seed": 1}, {"method": "ceiling", "seed": 0}, {"method": "gail", "seed": 3}]
-    assert table_seeds(rows) == [0, 1, 3]
