@@ -191,3 +191,49 @@ def test_the_table_heading_names_every_seed_its_rows_hold() -> None:
     label = table_label(rows, ["CartPole-v1"], quick=False, retrain="warm")
     assert label.startswith("full grid, seeds 0, 1, 2, retrain warm; budgets per run: CartPole-v1 ")
     assert "None" not in label
+
+
+def test_irl_overrides_enter_the_config_and_keep_cells_apart(tmp_path: Path) -> None:
+    import dataclasses
+
+    from feature4irl_ros.cli.experiments import CellFeatures, earlier_cells, run_configs
+
+    zero = RunSpec("CartPole-v1", "linear", 0, **TINY, irl_overrides={"theta_init": "zero", "learning_rate": 0.1})
+    irl, _ = run_configs(zero)
+    assert (irl.theta_init, irl.learning_rate, irl.epochs) == ("zero", 0.1, 1)  # the budget still the spec's
+    plain = RunSpec("CartPole-v1", "linear", 1, **TINY)
+    assert not config_matches(config_record(zero), config_record(dataclasses.replace(zero, irl_overrides={})))
+    (tmp_path / "cells").mkdir()
+    features = CellFeatures()
+    for spec in (zero, plain):
+        cell = {**dataclasses.asdict(spec), "config": config_record(spec), "features": features(spec)}
+        (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
+    # a cell written before the field existed ran without overrides
+    old = json.loads((tmp_path / "cells" / f"{plain.name}.json").read_text())
+    del old["irl_overrides"]
+    (tmp_path / "cells" / f"{plain.name}.json").write_text(json.dumps(old))
+    assert [r["seed"] for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())] == [1]
+    with_zero = earlier_cells(tmp_path, ["CartPole-v1"], skip=set(), irl_overrides=dict(zero.irl_overrides))
+    assert [r["seed"] for r in with_zero] == [0]
+    label = table_label(with_zero, ["CartPole-v1"], quick=False, retrain="warm", irl_overrides=zero.irl_overrides)
+    assert "; IRL learning_rate = 0.1; IRL theta_init = zero; budgets" in label
+
+
+@pytest.mark.parametrize("pair, expected", [
+    ("epochs=3", "--irl 'epochs=3': write KEY=VALUE, KEY one of "),  # the budget is the grid's
+    ("theta=zero", "--irl 'theta=zero': write KEY=VALUE, KEY one of "),
+    ("theta_init=sideways", "unknown theta_init 'sideways'"),
+])
+def test_bad_irl_overrides_fail_before_any_cell_runs(pair: str, expected: str) -> None:
+    import subprocess
+    import sys
+
+    from feature4irl_ros import locate
+
+    name = f"test-bad-irl-{pair.partition('=')[0]}"
+    done = subprocess.run([sys.executable, "-m", "feature4irl_ros.cli", "experiments", "--name", name, "--quick",
+                           "--tasks", "CartPole-v1", "--irl", pair], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "feature4irl experiments: error: " + expected in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr and not (locate.work_dir() / "results" / name).exists()
+    if pair.startswith("epochs"):
+        assert "theta_init" in done.stderr and "epochs," not in done.stderr

@@ -68,24 +68,6 @@ def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
     return demos, out
 
 
-def key_values(pairs: Sequence[str], flag: str, valid: Sequence[str] | None = None) -> dict[str, Any]:
-    """``KEY=VALUE`` pairs as a dict, VALUE parsed as JSON, else kept as text; a pair without ``=`` or
-    (when ``valid`` is given) with another key is an InputError naming ``flag`` and the valid keys."""
-    from feature4irl_ros.errors import InputError
-
-    values: dict[str, Any] = {}
-    for pair in pairs:
-        key, sep, text = pair.partition("=")
-        if not sep or not key or (valid is not None and key not in valid):
-            keys = f"KEY one of {', '.join(valid)}" if valid is not None else "e.g. gamma=0.95 or n_steps=256"
-            raise InputError(f"{flag} {pair!r}: write KEY=VALUE, {keys}")
-        try:
-            values[key] = json.loads(text)
-        except json.JSONDecodeError:
-            values[key] = text
-    return values
-
-
 def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``KEY=VALUE`` pairs as LearnerConfig overrides: a LearnerConfig field (``gamma``, ``n_envs``, ...)
     or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...)."""
@@ -94,6 +76,8 @@ def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     from feature4irl_ros.core.learners import LearnerConfig
 
     fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
+    from feature4irl_ros.cli.key_values import key_values
+
     values = key_values(pairs, "--ours-learner")
     overrides = {key: value for key, value in values.items() if key in fields}
     algo_kwargs = {key: value for key, value in values.items() if key not in fields}
@@ -103,11 +87,9 @@ def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
 def irl_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     """``KEY=VALUE`` pairs as IrlConfig overrides (``learning_rate=0.1``, ``step_rule=relative``, ...);
     a key that is no IrlConfig field is an InputError naming the fields."""
-    import dataclasses
+    from feature4irl_ros.cli.key_values import irl_config_overrides
 
-    from feature4irl_ros.core.maxent import IrlConfig
-
-    return key_values(pairs, "--ours-irl", sorted(f.name for f in dataclasses.fields(IrlConfig)))
+    return irl_config_overrides(pairs, "--ours-irl")
 
 
 def run_ours(env_id: str, demos: Any, seed: int, *, cap: int, threshold: float, timesteps_per_epoch: int | None = None,

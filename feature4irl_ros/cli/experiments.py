@@ -23,16 +23,20 @@ import numpy as np
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
+from feature4irl_ros.cli.key_values import irl_config_overrides
 from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings, tasks_with
 from feature4irl_ros.errors import MissingFileError
 
 METHODS = ("linear", "all", "random", "hand-picked", "proposed")
+# IrlConfig fields each cell's budget sets, so `--irl` cannot
+GRID_IRL_FIELDS = ("epochs", "num_rollouts", "eval_episodes", "stop_rel_gap", "max_wall_s")
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One cell run: task, feature method, seed and budget."""
+    """One cell run: task, feature method, seed and budget; ``irl_overrides``: IrlConfig fields set over
+    the task table's (``experiments --irl``), stored in the cell's config like every other setting."""
 
     env_id: str
     method: str
@@ -43,6 +47,7 @@ class RunSpec:
     num_rollouts: int = 20
     stop_rel_gap: float | None = None
     max_wall_s: float | None = None
+    irl_overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -64,11 +69,12 @@ def paper_tasks() -> list[str]:
 
 
 def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
-              retrain: str = "warm") -> list[RunSpec]:
+              retrain: str = "warm", irl_overrides: dict[str, Any] | None = None) -> list[RunSpec]:
     specs: list[RunSpec] = []
     for env_id in tasks:
         budget = grid_budget(env_id, quick=quick)
-        specs.extend(RunSpec(env_id, method, seed, retrain=retrain, **budget) for method in methods for seed in seeds)
+        specs.extend(RunSpec(env_id, method, seed, retrain=retrain, irl_overrides=dict(irl_overrides or {}), **budget)
+                     for method in methods for seed in seeds)
     return specs
 
 
@@ -93,8 +99,9 @@ def run_configs(spec: RunSpec) -> tuple[Any, Any]:
     from feature4irl_ros.core.learners import LearnerConfig
     from feature4irl_ros.core.maxent import IrlConfig
 
-    irl = IrlConfig.from_task(spec.env_id, epochs=spec.epochs, num_rollouts=spec.num_rollouts, eval_episodes=10,
-                              stop_rel_gap=spec.stop_rel_gap, max_wall_s=spec.max_wall_s)
+    irl = IrlConfig.from_task(spec.env_id, **{**spec.irl_overrides, "epochs": spec.epochs,
+                                              "num_rollouts": spec.num_rollouts, "eval_episodes": 10,
+                                              "stop_rel_gap": spec.stop_rel_gap, "max_wall_s": spec.max_wall_s})
     learner = LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch, retrain=spec.retrain)
     return irl, learner
 
@@ -253,7 +260,8 @@ def run_grid(specs: Sequence[RunSpec], out: Path, *, backend: str = "local", wor
 
 
 def _spec_of(result: dict[str, Any]) -> RunSpec:
-    return RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec)})
+    # a cell that predates a RunSpec field ran with that field's default
+    return RunSpec(**{f.name: result[f.name] for f in dataclasses.fields(RunSpec) if f.name in result})
 
 
 def reference_returns(env_id: str) -> dict[str, float]:
@@ -382,17 +390,20 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
     plot_figures(results, out)
 
 
-def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str],
-                  features: CellFeatures | None = None) -> list[dict[str, Any]]:
+def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str], features: CellFeatures | None = None,
+                  irl_overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
-    whose config and features are still current: the table covers everything run so far."""
+    whose config and features are still current and which ran with the same ``irl_overrides``
+    (``--irl``): the table covers everything run so far with these settings."""
     rows = []
     features = features or CellFeatures()
     for path in sorted((out / "cells").glob("*.json")):
         result = json.loads(path.read_text())
         if result.get("env_id") not in tasks or path.stem in skip:
             continue
-        reason = stale_reason(result, _spec_of(result), features)
+        spec = _spec_of(result)
+        reason = (f"it ran with --irl {spec.irl_overrides or 'none'}, this call with {irl_overrides or 'none'}"
+                  if spec.irl_overrides != (irl_overrides or {}) else stale_reason(result, spec, features))
         if reason is None:
             rows.append(result)
         else:
@@ -431,17 +442,24 @@ def register(subparsers: Any) -> None:
     parser.add_argument("--backend", default="local", choices=("local", "ray"))
     parser.add_argument("--address", default=None, help="Ray cluster address (default: start a local one)")
     parser.add_argument("--workers", type=int, default=None, help="local processes (default: CPU count)")
+    parser.add_argument("--irl", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="IrlConfig fields over the task table's, e.g. theta_init=zero learning_rate=0.1 "
+                             "(VALUE as JSON, else text; not the budget, which the grid sets); stored in each "
+                             "cell's config, so use its own --name")
     parser.set_defaults(func=_run)
 
 
-def table_label(results: list[dict[str, Any]], tasks: list[str], *, quick: bool, retrain: str) -> str:
-    """The table's heading: grid kind, the seeds its rows hold (earlier calls' cells included), budgets."""
+def table_label(results: list[dict[str, Any]], tasks: list[str], *, quick: bool, retrain: str,
+                irl_overrides: dict[str, Any] | None = None) -> str:
+    """The table's heading: grid kind, the seeds its rows hold (earlier calls' cells included), budgets
+    and any ``--irl`` overrides."""
     budgets = "; ".join(f"{t} {b['epochs']} epochs × {b['timesteps_per_epoch']} steps, stop at rel. gap "
                         f"{b['stop_rel_gap']}" + (f", ≤ {b['max_wall_s']} s" if b["max_wall_s"] else "")
                         for t in tasks for b in [grid_budget(t, quick=quick)])
     seeds = ", ".join(map(str, sorted({int(r["seed"]) for r in results})))
     kind = "QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid"
-    return f"{kind}, seeds {seeds or 'none'}, retrain {retrain}; budgets per run: {budgets}"
+    changed = "".join(f"; IRL {key} = {value}" for key, value in sorted((irl_overrides or {}).items()))
+    return f"{kind}, seeds {seeds or 'none'}, retrain {retrain}{changed}; budgets per run: {budgets}"
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -454,11 +472,14 @@ def _run(args: argparse.Namespace) -> int:
     for env_id, method in sorted({(t, m) for t in tasks for m in methods} - set(runnable)):
         print(f"[experiments] {env_id}: no '{method}' list in the task table, that cell is left out", flush=True)
     seeds = args.seeds or ([0] if quick else [0, 1, 2])
+    irl_overrides = irl_config_overrides(args.irl, "--irl", fixed=GRID_IRL_FIELDS)
     name = args.name or ("quick" if quick else "full")
+    specs = [spec for spec in make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain,
+                                        irl_overrides=irl_overrides) if (spec.env_id, spec.method) in runnable]
+    for spec in specs[:1]:
+        run_configs(spec)  # a value IrlConfig rejects (theta_init=sideways) fails here, before any cell runs
     out = locate.work_dir() / "results" / name
     out.mkdir(parents=True, exist_ok=True)
-    specs = [spec for spec in make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain)
-             if (spec.env_id, spec.method) in runnable]
     print(f"[experiments] {len(specs)} runs -> {out} (backend {args.backend})", flush=True)
 
     def report(result: dict[str, Any]) -> None:
@@ -469,8 +490,9 @@ def _run(args: argparse.Namespace) -> int:
     features = CellFeatures()
     results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report,
                        features=features)
-    results += earlier_cells(out, tasks, skip={spec.name for spec in specs}, features=features)
-    label = table_label(results, tasks, quick=quick, retrain=args.retrain)
+    results += earlier_cells(out, tasks, skip={spec.name for spec in specs}, features=features,
+                             irl_overrides=irl_overrides)
+    label = table_label(results, tasks, quick=quick, retrain=args.retrain, irl_overrides=irl_overrides)
     references = _references(tasks, out)
     write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]), references=references)
     print((out / "table.md").read_text())

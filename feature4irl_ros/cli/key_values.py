@@ -1,0 +1,35 @@
+"""``KEY=VALUE`` command-line pairs: one parser for every option that overrides a config's fields."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Collection, Sequence
+from typing import Any
+
+from feature4irl_ros.errors import InputError
+
+
+def key_values(pairs: Sequence[str], flag: str, valid: Sequence[str] | None = None) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as a dict, VALUE parsed as JSON, else kept as text; a pair without ``=`` or
+    (when ``valid`` is given) with another key is an InputError naming ``flag`` and the valid keys."""
+    values: dict[str, Any] = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        if not sep or not key or (valid is not None and key not in valid):
+            keys = f"KEY one of {', '.join(valid)}" if valid is not None else "e.g. gamma=0.95 or n_steps=256"
+            raise InputError(f"{flag} {pair!r}: write KEY=VALUE, {keys}")
+        try:
+            values[key] = json.loads(text)
+        except json.JSONDecodeError:
+            values[key] = text
+    return values
+
+
+def irl_config_overrides(pairs: Sequence[str], flag: str, *, fixed: Collection[str] = ()) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as IrlConfig overrides (``theta_init=zero``, ``learning_rate=0.1``, ...); a key
+    that is no IrlConfig field, or one of ``fixed`` (set by the command itself), is an InputError
+    naming the keys ``flag`` takes."""
+    from feature4irl_ros.core.maxent import IrlConfig
+
+    return key_values(pairs, flag, sorted(f.name for f in dataclasses.fields(IrlConfig) if f.name not in fixed))
