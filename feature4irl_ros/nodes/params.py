@@ -35,6 +35,9 @@ class ParamSpec:
     choices: Sequence[str] | None = None
     # Extra rule: returns the reason a value is invalid (naming the fix), or None.
     validator: Callable[[Any], str | None] | None = None
+    # Declared by type, so a value given at start-up (even one equal to the default) can be told from
+    # none given: the node then takes another source (the task table) for the unset ones.
+    track_given: bool = False
 
     @property
     def kind(self) -> str:
@@ -80,20 +83,40 @@ class ParamSpec:
         return descriptor
 
 
-def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequence[str] = ()) -> dict[str, Any]:
+class ParamValues(dict[str, Any]):
+    """The current value of every parameter; ``given``: the ``track_given`` parameters that were set,
+    at start-up (``-p``) or since."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.given: set[str] = set()
+
+
+_TYPES = {bool: Parameter.Type.BOOL, int: Parameter.Type.INTEGER, float: Parameter.Type.DOUBLE,
+          str: Parameter.Type.STRING}
+
+
+def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequence[str] = ()) -> ParamValues:
     """Declares every spec, checks the start-up values (raises :class:`ParameterError`) and installs a
     set-callback that rejects invalid values with the reason (the node keeps running).
 
     Returns a dict that always holds the current value of every parameter.
     """
-    values: dict[str, Any] = {}
+    values = ParamValues()
     by_name = {spec.name: spec for spec in specs}
     for spec in specs:
+        tracked = spec.track_given and spec.name not in read_only
         try:
-            value = node.declare_parameter(spec.name, spec.default, spec.descriptor(spec.name in read_only)).value
+            value = node.declare_parameter(spec.name, _TYPES[type(spec.default)] if tracked else spec.default,
+                                           spec.descriptor(spec.name in read_only)).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise ParameterError(f"invalid parameter '{spec.name}': {error}. It is a {spec.kind} ({spec.description}); "
                                  f"pass it like -p {spec.name}:={spec.example}") from error
+        if tracked and value is None:  # none given: it shows and holds its default
+            node.set_parameters([Parameter(spec.name, value=spec.default)])
+            value = spec.default
+        elif tracked:
+            values.given.add(spec.name)
         if value is None:  # a string array declared by type and not set
             value = []
         problem = spec.check(value)
@@ -113,6 +136,8 @@ def declare_validated(node: Node, specs: Sequence[ParamSpec], *, read_only: Sequ
         for param in params:
             if param.name in by_name:
                 values[param.name] = param.value
+                if by_name[param.name].track_given:
+                    values.given.add(param.name)
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)

@@ -6,13 +6,13 @@ and publishes the FeatureSet on ``irl/feature_set`` (latched: RELIABLE + TRANSIE
 so a subscriber that starts later still gets it). Also writes it to ``output_json`` and logs the
 ranking. The selection runs in a worker thread, so the node answers parameter and graph queries
 meanwhile; it keeps spinning after publishing so late subscribers are served. A selection parameter
-left at its default takes the task table's ``selection`` section for ``env_id`` (``data/tasks.json``),
-then SelectionConfig's default; one set to another value overrides both.
+that is not set takes the task table's ``selection`` section for ``env_id`` (``data/tasks.json``),
+then SelectionConfig's default; one that is set (``-p``, even to its shown default) overrides both.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from pathlib import Path
 from typing import Any
 
@@ -38,21 +38,22 @@ PARAMS = (
     ParamSpec("live", False, "collect episodes from sim/state instead of reading bags"),
     ParamSpec("live_episodes", 20, "complete episodes to collect in live mode", minimum=3),
     ParamSpec("env_id", "", "task label stored in the FeatureSet ('' = from the bag)"),
-    ParamSpec("k", 0, "number of features to select (0 = automatic, by k_rule)", minimum=0),
+    ParamSpec("k", 0, "number of features to select (0 = automatic, by k_rule)", minimum=0, track_given=True),
     ParamSpec("k_rule", "elbow", "automatic k: knee of the sorted F-statistics (elbow) or the one-SE rule on "
-              "cross-validated R² (cv)", choices=("elbow", "cv")),
-    ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4),
-    ParamSpec("include_constant", False, "add the constant feature '1' to the candidates"),
+              "cross-validated R² (cv)", choices=("elbow", "cv"), track_given=True),
+    ParamSpec("degree", 2, "polynomial degree of the candidates", minimum=1, maximum=4, track_given=True),
+    ParamSpec("include_constant", False, "add the constant feature '1' to the candidates", track_given=True),
     ParamSpec("aggregate", "", "trajectory features and labels: per-step means (mean) or the paper's sums (sum); "
-              "'' = the task table's setting for env_id, else mean", choices=("", "mean", "sum")),
-    ParamSpec("bandwidth", 0.0, "KDE bandwidth on standardised states (0 = default rule)", minimum=0.0),
+              "'' = the task table's setting for env_id, else mean", choices=("", "mean", "sum"), track_given=True),
+    ParamSpec("bandwidth", 0.0, f"KDE bandwidth on standardised states (0 = the default, {SelectionConfig.bandwidth})",
+              minimum=0.0, track_given=True),
     ParamSpec("exact_up_to", SelectionConfig.exact_up_to or 0, "exact KDE (every state a reference) for bags of "
               "at most this many states; larger bags use the seeded approximation (0 = always approximate)",
-              minimum=0),
+              minimum=0, track_given=True),
     ParamSpec("redundancy_tolerance", SelectionConfig.redundancy_tolerance or 0.0, "drop a candidate that is a "
               "linear function of the constant and better-ranked kept candidates up to this relative residual"
               " (0 = keep every candidate)",
-              minimum=0.0, maximum=0.99),
+              minimum=0.0, maximum=0.99, track_given=True),
     ParamSpec("seed", 0, "seed of every random choice of the selection", minimum=0),
     ParamSpec("output_json", "", "write the FeatureSet here too ('' = do not write)"),
 )
@@ -61,18 +62,17 @@ PARAMS = (
 # parameter -> SelectionConfig field; 0 / '' stand for the field's None / rule default
 _SELECTION_PARAMS: dict[str, Callable[[Any], Any]] = {
     "k": lambda value: value or None, "k_rule": str, "degree": int, "include_constant": bool, "aggregate": str,
-    "bandwidth": float, "exact_up_to": lambda value: value or None,
+    "bandwidth": lambda value: float(value) or SelectionConfig.bandwidth, "exact_up_to": lambda value: value or None,
     "redundancy_tolerance": lambda value: value or None,
 }
-_DEFAULTS = {spec.name: spec.default for spec in PARAMS}
 
 
-def selection_overrides(params: dict[str, Any]) -> dict[str, Any]:
-    """SelectionConfig overrides from the node's parameters: the seed, and every selection parameter set
-    to other than its default; the ones left at their defaults take the task table's ``selection``
-    section (then SelectionConfig's defaults)."""
+def selection_overrides(params: dict[str, Any], given: Collection[str]) -> dict[str, Any]:
+    """SelectionConfig overrides from the node's parameters: the seed, and every selection parameter in
+    ``given`` (set with ``-p`` or since, even to its default); the others take the task table's
+    ``selection`` section (then SelectionConfig's defaults). ``aggregate:=''`` names the table's."""
     overrides = {name: convert(params[name]) for name, convert in _SELECTION_PARAMS.items()
-                 if params[name] != _DEFAULTS[name]}
+                 if name in given and not (name == "aggregate" and params[name] == "")}
     return {**overrides, "seed": params["seed"]}
 
 
@@ -150,7 +150,7 @@ class SelectorNode(JobNode):
                                    + ", ".join(p["state_entries"]))
         self.get_logger().info(f"selecting features on {len(demos)} episodes")
         env_id = p["env_id"] or demos.env_id
-        config = SelectionConfig.for_task(env_id, **selection_overrides(p))
+        config = SelectionConfig.for_task(env_id, **selection_overrides(p, p.given))
         if config.aggregate != SelectionConfig.aggregate:
             self.get_logger().info(f"trajectory labels and features: {config.aggregate} over the states "
                                    f"({'parameter aggregate' if p['aggregate'] else f'task table, {env_id}'})")
