@@ -202,17 +202,19 @@ def test_irl_overrides_enter_the_config_and_keep_cells_apart(tmp_path: Path) -> 
     irl, _ = run_configs(zero)
     assert (irl.theta_init, irl.learning_rate, irl.epochs) == ("zero", 0.1, 1)  # the budget still the spec's
     plain = RunSpec("CartPole-v1", "linear", 1, **TINY)
+    # an override that equals the table's value runs the table's config
+    same = RunSpec("CartPole-v1", "linear", 2, **TINY, irl_overrides={"theta_init": "uniform"})
     assert not config_matches(config_record(zero), config_record(dataclasses.replace(zero, irl_overrides={})))
     (tmp_path / "cells").mkdir()
     features = CellFeatures()
-    for spec in (zero, plain):
+    for spec in (zero, plain, same):
         cell = {**dataclasses.asdict(spec), "config": config_record(spec), "features": features(spec)}
         (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
     # a cell written before the field existed ran without overrides
     old = json.loads((tmp_path / "cells" / f"{plain.name}.json").read_text())
     del old["irl_overrides"]
     (tmp_path / "cells" / f"{plain.name}.json").write_text(json.dumps(old))
-    assert [r["seed"] for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())] == [1]
+    assert [r["seed"] for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())] == [1, 2]
     with_zero = earlier_cells(tmp_path, ["CartPole-v1"], skip=set(), irl_overrides=dict(zero.irl_overrides))
     assert [r["seed"] for r in with_zero] == [0]
     label = table_label(with_zero, ["CartPole-v1"], quick=False, retrain="warm", irl_overrides=zero.irl_overrides)

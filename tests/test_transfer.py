@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers.processes import children_of, default_sigint, is_alive
+from helpers.processes import children_of, command_line, default_sigint, is_alive
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli import main
@@ -208,7 +208,11 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
         deadline = time.monotonic() + 240
         while time.monotonic() < deadline and len(list((out / "cells").glob("*.json"))) < 2:
             time.sleep(0.5)
-        workers = children_of(process.pid)
+        children = children_of(process.pid)
+        # multiprocessing's resource tracker (a spawn pool starts one) is no worker: it exits once it
+        # reads end-of-file from the command, which may be a moment after the command itself
+        trackers = [pid for pid in children if "multiprocessing.resource_tracker" in command_line(pid)]
+        workers = [pid for pid in children if pid not in trackers]
         assert workers and process.poll() is None, "the study finished before it could be interrupted"
         interrupted = time.monotonic()
         process.send_signal(signal.SIGINT)
@@ -224,6 +228,10 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
         assert time.monotonic() - interrupted < 15, output
         assert process.returncode == 130 and "interrupted:" in output and "rerun to resume" in output
         assert not [pid for pid in workers if is_alive(pid)], "workers outlived the interrupted study"
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline and any(is_alive(pid) for pid in trackers):
+            time.sleep(0.2)
+        assert not [pid for pid in trackers if is_alive(pid)], "the resource tracker outlived the study by 10 s"
     finally:
         if process.poll() is None:  # a failed assertion above: leave nothing running for later tests
             os.killpg(process.pid, signal.SIGKILL)
@@ -324,3 +332,12 @@ def test_a_peer_cell_records_its_command_without_the_machines_folders(tmp_path: 
                "--seed", "0", "/usr/bin/env", "--out", str(tmp_path / "results/x/result.json")]
     assert portable_command(command, tmp_path) == [".venv-peers/bin/python", "benchmarks/peers/run_peers.py",
                                                    "--seed", "0", "/usr/bin/env", "--out", "results/x/result.json"]
+
+
+def test_the_table_label_names_only_the_seeds_it_has_rows_for() -> None:
+    """An irl cell of seed 2 left in the folder (or copied by --irl-from) is no seed of the table."""
+    from feature4irl_ros.cli.transfer import table_seeds
+
+    rows = [{"method": "random", "seed": 0}, {"method": "expert", "seed": 0}, {"method": "irl", "seed": 2},
+            {"method": "ours", "seed": 1}, {"method": "ceiling", "seed": 0}, {"method": "gail", "seed": 3}]
+    assert table_seeds(rows) == [0, 1, 3]

@@ -99,7 +99,9 @@ def _on_pool(jobs: Sequence[Job], known: dict[str, dict[str, Any]], *,
              workers: int) -> Iterator[tuple[str, dict[str, Any]]]:
     waiting = list(jobs)
     running: dict[Future[dict[str, Any]], str] = {}
-    pool = ProcessPoolExecutor(max_workers=workers)
+    # spawn, not fork: a caller with threads (Ray's gRPC client after a --backend ray call, a peer's log
+    # reader) forks children that can crash in their first import (seen: a segfault importing torch)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     try:
         while waiting or running:
             for job in [j for j in waiting if j.after is None or j.after in known]:

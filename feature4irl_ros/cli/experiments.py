@@ -159,7 +159,9 @@ class CellFeatures:
 def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) -> str | None:
     """Why a stored cell no longer answers ``spec`` (other IRL/learner config or feature names), or None."""
     if not config_matches(cached.get("config"), config_record(spec)):
-        return "its IRL or learner settings differ from the task table's"
+        with_irl = f" with --irl {' '.join(f'{k}={v}' for k, v in spec.irl_overrides.items())}" \
+            if spec.irl_overrides else ""
+        return f"its IRL or learner settings differ from the task table's{with_irl}"
     if cached.get("features") != features(spec):
         return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
     # cells that predate the checksum (sixth session, 2026-12-17) hold none: they are reused as they are
@@ -393,17 +395,17 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
 def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str], features: CellFeatures | None = None,
                   irl_overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
-    whose config and features are still current and which ran with the same ``irl_overrides``
-    (``--irl``): the table covers everything run so far with these settings."""
+    whose config and features are still current: those of the task table with this call's
+    ``irl_overrides`` (``--irl``). The table covers everything run so far with these settings."""
     rows = []
     features = features or CellFeatures()
     for path in sorted((out / "cells").glob("*.json")):
         result = json.loads(path.read_text())
         if result.get("env_id") not in tasks or path.stem in skip:
             continue
-        spec = _spec_of(result)
-        reason = (f"it ran with --irl {spec.irl_overrides or 'none'}, this call with {irl_overrides or 'none'}"
-                  if spec.irl_overrides != (irl_overrides or {}) else stale_reason(result, spec, features))
+        # today's settings for the cell's task, method, seed and budget, not the ones it ran with
+        spec = dataclasses.replace(_spec_of(result), irl_overrides=dict(irl_overrides or {}))
+        reason = stale_reason(result, spec, features)
         if reason is None:
             rows.append(result)
         else:

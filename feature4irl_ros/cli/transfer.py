@@ -12,6 +12,7 @@ import argparse
 import json
 import shutil
 import sys
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -197,7 +198,7 @@ def _run(args: argparse.Namespace) -> int:
         order = {cell.name: i for i, cell in enumerate(cells)}
         rows = sorted((r for r in results.values() if r["name"] in order), key=lambda r: order[r["name"]])
         rows += earlier_cells(cells_dir, settings, skip=set(order))
-        ran = sorted({int(r["seed"]) for r in rows if r["method"] not in ("random", "expert")}) or seeds
+        ran = table_seeds(rows) or seeds
         write_results(rows, out, label=f"transfer study, seeds {', '.join(map(str, ran))} (n per method below)"
                       + ("" if complete else " (PARTIAL: interrupted)"),
                       command="feature4irl " + " ".join(sys.argv[1:]), complete=complete,
@@ -218,6 +219,12 @@ def _run(args: argparse.Namespace) -> int:
     write(complete=True)
     print((out / "table.md").read_text())
     return 0
+
+
+def table_seeds(rows: Sequence[Mapping[str, Any]]) -> list[int]:
+    """The seeds the table has a row for: those of retrained or peer cells. random and expert run once,
+    and an irl cell (kept from an earlier run or taken with --irl-from) is no row of its own."""
+    return sorted({int(r["seed"]) for r in rows if r["method"] not in ("random", "expert", "irl")})
 
 
 def earlier_cells(cells_dir: Path, settings: dict[str, Any], *, skip: set[str]) -> list[dict[str, Any]]:
