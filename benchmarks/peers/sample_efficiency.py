@@ -73,11 +73,10 @@ def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
     or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...)."""
     import dataclasses
 
+    from feature4irl_ros.cli.key_values import key_values
     from feature4irl_ros.core.learners import LearnerConfig
 
     fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
-    from feature4irl_ros.cli.key_values import key_values
-
     values = key_values(pairs, "--ours-learner")
     overrides = {key: value for key, value in values.items() if key in fields}
     algo_kwargs = {key: value for key, value in values.items() if key not in fields}
