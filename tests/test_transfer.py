@@ -158,6 +158,24 @@ def test_a_caller_interrupted_between_results_does_not_wait_for_the_running_jobs
     assert not [pid for pid in slow_workers if is_alive(pid)]
 
 
+_CALLER_STATE = {"set_by": "import"}
+
+
+def _caller_state() -> dict[str, str]:
+    return dict(_CALLER_STATE)
+
+
+def test_the_pool_spawns_its_workers_instead_of_forking_the_caller() -> None:
+    """A forked worker inherits the caller's memory and threads: after a Ray call it segfaulted in its
+    first import (docs/experiments.md). A spawned one starts from a fresh interpreter."""
+    _CALLER_STATE["set_by"] = "the caller, after import"
+    try:
+        (_, result), = run_jobs([Job("state", _caller_state, ())], workers=1)
+    finally:
+        _CALLER_STATE["set_by"] = "import"
+    assert result["set_by"] == "import"
+
+
 def test_a_job_starts_after_the_job_it_waits_on_and_gets_its_result() -> None:
     jobs = [Job("b", _plus, (1,), after="a"), Job("a", _square, (3,)), Job("c", _plus, (5,), after="known")]
     results = dict(run_jobs(jobs, workers=2, done={"known": {"value": 100}}))
