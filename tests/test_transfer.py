@@ -25,6 +25,7 @@ from feature4irl_ros.cli.transfer_report import summarise
 from feature4irl_ros.core.evaluation import normalised_score
 from feature4irl_ros.core.perturbation import Condition, PerturbationError
 from feature4irl_ros.core.transfer import conditions_of, expert_drop
+from feature4irl_ros.errors import InputError
 
 TINY = ["--env", "CartPole-v1", "--perturb", "length=0.75", "--seeds", "0", "--budget", "1024",
         "--irl-epochs", "1", "--irl-steps", "512", "--workers", "2"]
@@ -282,7 +283,7 @@ def test_a_peer_process_output_goes_to_its_log_as_it_comes_and_its_progress_line
 
 def _study_options(**given: Any) -> argparse.Namespace:
     """The options ``study_settings`` reads, all unset but ``given``."""
-    unset = dict.fromkeys(("perturb", "reset_noise", "irl_budget", "irl_epochs", "irl_steps", "budget"))
+    unset = dict.fromkeys(("perturb", "reset_noise", "irl_budget", "irl_epochs", "irl_steps", "budget", "irl"))
     return argparse.Namespace(**{**unset, **given})
 
 
@@ -297,6 +298,45 @@ def test_the_cartpole_study_runs_its_irl_without_the_grids_wall_time_cap() -> No
     assert grid_budget("CartPole-v1", quick=False)["max_wall_s"] == 150
     assert cartpole == {**grid_budget("CartPole-v1", quick=False), "max_wall_s": None}
     assert study_settings("Pendulum-v1", options)["irl_budget"] == grid_budget("Pendulum-v1", quick=False)
+
+
+def test_irl_overrides_reach_the_irl_cell_and_its_ours_cells_and_bad_keys_are_refused() -> None:
+    """``--irl theta_init=zero``: the irl cell's RunSpec carries it (so the grid cell it runs, or takes
+    with --irl-from, has θ₀ = 0), ours cells differ from those without it; budget keys are refused."""
+    from feature4irl_ros.cli.experiments import run_configs
+    from feature4irl_ros.cli.transfer import study_settings
+    from feature4irl_ros.cli.transfer_cells import Cell, cell_config
+
+    plain = study_settings("CartPole-v1", _study_options())["irl_budget"]
+    zero = study_settings("CartPole-v1", _study_options(irl=["theta_init=zero"]))["irl_budget"]
+    assert "irl_overrides" not in plain and zero == {**plain, "irl_overrides": {"theta_init": "zero"}}
+    spec = Cell("CartPole-v1", "irl", 0, irl_budget=zero).irl_spec()
+    assert spec.irl_overrides == {"theta_init": "zero"} and run_configs(spec)[0].theta_init == "zero"
+    assert run_configs(Cell("CartPole-v1", "irl", 0, irl_budget=plain).irl_spec())[0].theta_init == "uniform"
+    condition = conditions_of([])[0].to_dict()
+    ours = [cell_config(Cell("CartPole-v1", "ours", 0, (condition,), 1024, budget)) for budget in (plain, zero)]
+    assert ours[0] != ours[1]
+    for bad, named in ((["epochs=3"], "theta_init"), (["no_such_field=1"], "no_such_field")):
+        with pytest.raises(InputError, match=named):
+            study_settings("CartPole-v1", _study_options(irl=bad))
+
+
+def test_an_earlier_ours_cell_joins_the_table_only_under_the_same_irl_overrides(tmp_path: Path) -> None:
+    """Cells share names whatever ``--irl`` was, so a reward learned with θ₀ = 0 left in the folder
+    must not join the table of a study without it, and the other way round."""
+    from feature4irl_ros.cli.transfer import earlier_cells, study_settings
+    from feature4irl_ros.cli.transfer_cells import Cell, cell_config, cell_inputs
+
+    conditions = conditions_of([])
+    plain = study_settings("CartPole-v1", _study_options())["irl_budget"]
+    zero = {**plain, "irl_overrides": {"theta_init": "zero"}}
+    cell = Cell("CartPole-v1", "ours", 1, (conditions[0].to_dict(),), 1024, zero)
+    (tmp_path / f"{cell.name}.json").write_text(json.dumps(
+        {"name": cell.name, "env_id": cell.env_id, "method": "ours", "seed": 1, "cell": cell.to_dict(),
+         "config": cell_config(cell), "inputs": cell_inputs(cell)}))
+    for budget, joined in ((zero, [cell.name]), (plain, [])):
+        settings = {"CartPole-v1": {"conditions": conditions, "irl_budget": budget}}
+        assert [row["name"] for row in earlier_cells(tmp_path, settings, skip=set())] == joined
 
 
 @pytest.mark.slow
@@ -327,6 +367,10 @@ def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Pa
     assert taken is None and "another recording" in why
     taken, why = irl_from_grid(Cell("CartPole-v1", "irl", 1, irl_budget=budget), grid_dir, CellFeatures())
     assert taken is None and why.startswith("no ") and "seed1" in why
+    zero = {**budget, "irl_overrides": {"theta_init": "zero"}}
+    stored.write_text(json.dumps(grid))
+    taken, why = irl_from_grid(Cell("CartPole-v1", "irl", 0, irl_budget=zero), grid_dir, CellFeatures())
+    assert taken is None and "with --irl theta_init=zero" in why
 
 
 def test_a_task_the_peer_venv_builds_under_another_id_passes_it_to_the_peers() -> None:

@@ -86,6 +86,9 @@ def register(subparsers: Any) -> None:
                         help="take each irl cell from an experiments grid's folder (e.g. results/mujoco-2026-12-16) "
                         "where its proposed cell of the same settings, features and bag is stored, instead of "
                         "running it again")
+    parser.add_argument("--irl", nargs="+", default=None, metavar="KEY=VALUE",
+                        help="IrlConfig fields over the task table's for the irl cells, as `experiments --irl` "
+                        "(e.g. theta_init=zero); with --irl-from, the grid must have run with the same ones")
     parser.add_argument("--name", default="transfer", help="results/<name>/ (default transfer)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default results/<name>)")
     parser.add_argument("--backend", default="local", choices=("local", "ray"))
@@ -98,7 +101,8 @@ def register(subparsers: Any) -> None:
 
 def study_settings(env_id: str, args: argparse.Namespace) -> dict[str, Any]:
     """Budgets and conditions of one task: the task table's ``transfer`` entry, then the options."""
-    from feature4irl_ros.cli.experiments import grid_budget
+    from feature4irl_ros.cli.experiments import GRID_IRL_FIELDS, grid_budget
+    from feature4irl_ros.cli.key_values import irl_config_overrides
     from feature4irl_ros.core.perturbation import Condition, parse_perturbations
     from feature4irl_ros.core.transfer import conditions_of
 
@@ -120,6 +124,9 @@ def study_settings(env_id: str, args: argparse.Namespace) -> dict[str, Any]:
         budget["epochs"] = int(args.irl_epochs)
     if args.irl_steps is not None:
         budget["timesteps_per_epoch"] = int(args.irl_steps)
+    irl_overrides = irl_config_overrides(args.irl or [], "--irl", fixed=GRID_IRL_FIELDS)
+    if irl_overrides:  # only when given, so the cells of before keep their config
+        budget["irl_overrides"] = irl_overrides
     steps = int(args.budget if args.budget is not None else entry.get("retrain_steps", 50_000))
     if steps < 1:
         raise InputError(f"--budget {steps}: the retrain budget must be >= 1 env step")
@@ -174,8 +181,11 @@ def _run(args: argparse.Namespace) -> int:
         print(f"[transfer] {env_id}: retrain B = {entry['retrain_steps']} env steps; IRL {b['epochs']} epochs × "
               f"{b['timesteps_per_epoch']} steps (stop at rel. gap {b['stop_rel_gap']}, "
               + (f"≤ {b['max_wall_s']} s); " if b["max_wall_s"] else "no wall-time cap); ")
+              + "".join(f"IRL {key} = {value}; " for key, value in sorted(b.get("irl_overrides", {}).items()))
               + f"conditions {', '.join(c.name for c in entry['conditions'])}", flush=True)
 
+    changed = "".join(f"; IRL {key} = {value}" for key, value in
+                      sorted(next(iter(settings.values()))["irl_budget"].get("irl_overrides", {}).items()))
     results: dict[str, dict[str, Any]] = {}
     jobs: list[Job] = []
     grid_features = CellFeatures() if args.irl_from is not None else None
@@ -200,7 +210,7 @@ def _run(args: argparse.Namespace) -> int:
         rows += earlier_cells(cells_dir, settings, skip=set(order))
         ran = table_seeds(rows) or seeds
         write_results(rows, out, label=f"transfer study, seeds {', '.join(map(str, ran))} (n per method below)"
-                      + ("" if complete else " (PARTIAL: interrupted)"),
+                      + changed + ("" if complete else " (PARTIAL: interrupted)"),
                       command="feature4irl " + " ".join(sys.argv[1:]), complete=complete,
                       settings={env: {**entry, "conditions": [c.to_dict() for c in entry["conditions"]],
                                       "methods": methods, "seeds": seeds} for env, entry in settings.items()})
@@ -237,6 +247,9 @@ def earlier_cells(cells_dir: Path, settings: dict[str, Any], *, skip: set[str]) 
             continue
         known = {c.name for c in settings[data["env_id"]]["conditions"]}
         cell = Cell.from_dict(data["cell"])
+        overrides = settings[data["env_id"]]["irl_budget"].get("irl_overrides", {})
+        if cell.method in ("irl", "ours") and cell.irl_budget.get("irl_overrides", {}) != overrides:
+            continue  # a reward learned with other --irl settings is another study's
         if {c["name"] for c in cell.conditions} <= known and cached(cell, cells_dir) is not None:
             rows.append(data)
     return rows
