@@ -316,7 +316,7 @@ def test_irl_overrides_reach_the_irl_cell_and_its_ours_cells_and_bad_keys_are_re
     condition = conditions_of([])[0].to_dict()
     ours = [cell_config(Cell("CartPole-v1", "ours", 0, (condition,), 1024, budget)) for budget in (plain, zero)]
     assert ours[0] != ours[1]
-    for bad, named in ((["epochs=3"], "theta_init"), (["no_such_field=1"], "no_such_field")):
+    for bad, named in ((["epochs=3"], "'epochs=3'.*theta_init"), (["no_such_field=1"], "no_such_field")):
         with pytest.raises(InputError, match=named):
             study_settings("CartPole-v1", _study_options(irl=bad))
 
