@@ -186,16 +186,14 @@ def test_earlier_cells_of_the_same_tasks_join_the_table_while_their_config_match
     assert features(specs[4]) == ["s0*s2", "s2^2", "s1^2", "s1*s3"]  # the shipped bag's proposed set
 
 
-def test_the_table_covers_the_tasks_of_earlier_calls_too(tmp_path: Path) -> None:
+def test_the_table_covers_the_tasks_of_earlier_calls_too() -> None:
     """A call for one task into a folder keeps the other tasks' rows: the table's tasks are this call's,
-    then those of the stored cells (grid tasks only; a cell of an unknown id is no row)."""
+    then those of the rows (earlier calls' cells, which ``earlier_cells`` takes of grid tasks only)."""
     from feature4irl_ros.cli.experiments import table_tasks
 
-    (tmp_path / "cells").mkdir()
-    for name, env_id in (("a", "Acrobot-v1"), ("b", "CartPole-v1"), ("c", "Pendulum-v1"), ("d", "NoSuchTask-v0")):
-        (tmp_path / "cells" / f"{name}.json").write_text(json.dumps({"env_id": env_id}))
-    assert table_tasks(tmp_path, ["CartPole-v1"]) == ["CartPole-v1", "Acrobot-v1", "Pendulum-v1"]
-    assert table_tasks(tmp_path, ["Pendulum-v1", "Acrobot-v1"]) == ["Pendulum-v1", "Acrobot-v1", "CartPole-v1"]
+    rows = [{"env_id": env_id} for env_id in ("Acrobot-v1", "CartPole-v1", "Pendulum-v1", "Acrobot-v1")]
+    assert table_tasks(["CartPole-v1"], rows) == ["CartPole-v1", "Acrobot-v1", "Pendulum-v1"]
+    assert table_tasks(["Pendulum-v1", "Acrobot-v1"], rows) == ["Pendulum-v1", "Acrobot-v1", "CartPole-v1"]
 
 
 def test_the_table_heading_names_every_seed_its_rows_hold() -> None:

@@ -414,12 +414,10 @@ def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str], features: 
     return rows
 
 
-def table_tasks(out: Path, tasks: Sequence[str]) -> list[str]:
-    """The tasks the folder's table covers: this call's, then those of earlier calls' cells in
-    ``out/cells`` (grid tasks of the task table only), so a call for one task keeps the others' rows."""
-    known = set(tasks_with("experiments"))
-    stored = {json.loads(path.read_text()).get("env_id") for path in (out / "cells").glob("*.json")}
-    return [*tasks, *sorted(str(t) for t in stored if t in known and t not in tasks)]
+def table_tasks(tasks: Sequence[str], rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The tasks the folder's table covers: this call's, then those of the other rows (earlier calls'
+    cells), so a call for one task keeps the others' rows."""
+    return [*tasks, *sorted({str(row["env_id"]) for row in rows} - set(tasks))]
 
 
 def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, Any]]:
@@ -500,9 +498,9 @@ def _run(args: argparse.Namespace) -> int:
     features = CellFeatures()
     results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report,
                        features=features)
-    covered = table_tasks(out, tasks)
-    results += earlier_cells(out, covered, skip={spec.name for spec in specs}, features=features,
+    results += earlier_cells(out, tasks_with("experiments"), skip={spec.name for spec in specs}, features=features,
                              irl_overrides=irl_overrides)
+    covered = table_tasks(tasks, results)
     label = table_label(results, covered, quick=quick, retrain=args.retrain, irl_overrides=irl_overrides)
     references = _references(covered, out)
     write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]), references=references)
