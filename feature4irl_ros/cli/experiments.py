@@ -23,7 +23,7 @@ import numpy as np
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
-from feature4irl_ros.cli.key_values import irl_config_overrides
+from feature4irl_ros.cli.key_values import irl_config_overrides, overrides_label
 from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings, tasks_with
 from feature4irl_ros.errors import MissingFileError
@@ -466,7 +466,7 @@ def table_label(results: list[dict[str, Any]], tasks: list[str], *, quick: bool,
                         for t in tasks for b in [grid_budget(t, quick=quick)])
     seeds = ", ".join(map(str, sorted({int(r["seed"]) for r in results})))
     kind = "QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid"
-    changed = "".join(f"; IRL {key} = {value}" for key, value in sorted((irl_overrides or {}).items()))
+    changed = overrides_label(irl_overrides)
     return f"{kind}, seeds {seeds or 'none'}, retrain {retrain}{changed}; budgets per run: {budgets}"
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from typing import Any
 
 from feature4irl_ros.errors import InputError
@@ -33,3 +33,8 @@ def irl_config_overrides(pairs: Sequence[str], flag: str, *, fixed: Collection[s
     from feature4irl_ros.core.maxent import IrlConfig
 
     return key_values(pairs, flag, sorted(f.name for f in dataclasses.fields(IrlConfig) if f.name not in fixed))
+
+
+def overrides_label(overrides: Mapping[str, Any] | None) -> str:
+    """``"; IRL key = value"`` per override, sorted by key (``""`` for none): the tables' headings."""
+    return "".join(f"; IRL {key} = {value}" for key, value in sorted((overrides or {}).items()))

@@ -19,6 +19,7 @@ from typing import Any
 from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
 from feature4irl_ros.cli.experiments import CellFeatures
+from feature4irl_ros.cli.key_values import overrides_label
 from feature4irl_ros.cli.transfer_cells import (
     METHODS,
     PEERS,
@@ -180,12 +181,11 @@ def _run(args: argparse.Namespace) -> int:
         b = entry["irl_budget"]
         print(f"[transfer] {env_id}: retrain B = {entry['retrain_steps']} env steps; IRL {b['epochs']} epochs × "
               f"{b['timesteps_per_epoch']} steps (stop at rel. gap {b['stop_rel_gap']}, "
-              + (f"≤ {b['max_wall_s']} s); " if b["max_wall_s"] else "no wall-time cap); ")
-              + "".join(f"IRL {key} = {value}; " for key, value in sorted(b.get("irl_overrides", {}).items()))
-              + f"conditions {', '.join(c.name for c in entry['conditions'])}", flush=True)
+              + (f"≤ {b['max_wall_s']} s)" if b["max_wall_s"] else "no wall-time cap)")
+              + overrides_label(b.get("irl_overrides"))
+              + f"; conditions {', '.join(c.name for c in entry['conditions'])}", flush=True)
 
-    changed = "".join(f"; IRL {key} = {value}" for key, value in
-                      sorted(next(iter(settings.values()))["irl_budget"].get("irl_overrides", {}).items()))
+    changed = overrides_label(next(iter(settings.values()))["irl_budget"].get("irl_overrides"))
     results: dict[str, dict[str, Any]] = {}
     jobs: list[Job] = []
     grid_features = CellFeatures() if args.irl_from is not None else None
