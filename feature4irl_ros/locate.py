@@ -3,7 +3,8 @@
 Looked up through the installation, never relative to a module file, so the same code works from an
 editable source checkout (``tools/setup.sh``), a pip install and a colcon install space:
 
-1. an explicit path (a command-line option or node parameter) wins;
+1. an explicit path (a command-line option or node parameter) wins, then an environment variable
+   (``$FEATURE4IRL_SHIPPED_DIR``, ``$FEATURE4IRL_MSG_DIR``), which reaches every worker process;
 2. an editable install names its source checkout in its ``direct_url.json`` (PEP 610);
 3. an install space holds the data files under ``share/feature4irl_ros/`` of its prefix
    (``$AMENT_PREFIX_PATH`` after ``source install/setup.bash``, or the interpreter's prefix).
@@ -23,6 +24,7 @@ from feature4irl_ros.errors import MissingFileError
 
 PACKAGE = "feature4irl_ros"
 MSG_PACKAGE = "feature4irl_msgs"
+SHIPPED_DIR_VARIABLE = "FEATURE4IRL_SHIPPED_DIR"
 
 
 @functools.cache
@@ -57,15 +59,24 @@ def _first(candidates: list[Path], marker: str, what: str, fix: str) -> Path:
 
 
 def shipped_dir(explicit: Path | str | None = None) -> Path:
-    """The folder with ``manifest.json``, ``<task>/`` bags and ``experts/<task>/`` policies."""
+    """The folder with ``manifest.json``, ``<task>/`` bags and ``experts/<task>/`` policies
+    (``$FEATURE4IRL_SHIPPED_DIR`` overrides the checkout's, e.g. to run the grid on other recordings)."""
     candidates = [Path(explicit)] if explicit else []
+    chosen = os.environ.get(SHIPPED_DIR_VARIABLE)
+    if chosen and not explicit:  # set on purpose: never fall back to the checkout's bags behind the user's back
+        if not (Path(chosen) / "manifest.json").is_file():
+            raise MissingFileError(f"${SHIPPED_DIR_VARIABLE}={chosen} holds no manifest.json: point it at a folder "
+                                   "laid out like the checkout's bags/ (manifest.json, <task>/, experts/<task>/), "
+                                   "or unset it")
+        return Path(chosen)
     checkout = source_checkout()
     if checkout is not None:
         candidates.append(checkout / "bags")
     candidates += [share / "bags" for share in _share_dirs(PACKAGE)]
     return _first(candidates, "manifest.json", "shipped experts and bags",
-                  "pass the folder explicitly (--shipped-dir / shipped_dir:=...), or run tools/setup.sh "
-                  "in a checkout, or install the package (colcon build) so share/feature4irl_ros/bags exists")
+                  "pass the folder explicitly (--shipped-dir / shipped_dir:=... / $FEATURE4IRL_SHIPPED_DIR), or run "
+                  "tools/setup.sh in a checkout, or install the package (colcon build) so "
+                  "share/feature4irl_ros/bags exists")
 
 
 def expert_dir(env_id: str, explicit_root: Path | str | None = None) -> Path:

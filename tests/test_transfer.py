@@ -403,3 +403,29 @@ def test_the_table_label_names_only_the_seeds_it_has_rows_for() -> None:
     rows = [{"method": "random", "seed": 0}, {"method": "expert", "seed": 0}, {"method": "irl", "seed": 2},
             {"method": "ours", "seed": 1}, {"method": "ceiling", "seed": 0}, {"method": "gail", "seed": 3}]
     assert table_seeds(rows) == [0, 1, 3]
+
+
+def test_an_override_that_sets_the_tables_own_value_changes_no_cell(tmp_path: Path) -> None:
+    """Cells are compared by the IrlConfig they ran with, not by the ``--irl`` text: ``theta_init=uniform``
+    on CartPole-v1 (the table's value) reuses and tables the cells run without it, and the other way round;
+    ``theta_init=zero`` does neither."""
+    from feature4irl_ros.cli.transfer import earlier_cells, study_settings
+    from feature4irl_ros.cli.transfer_cells import Cell, cached, cell_config, cell_inputs
+
+    conditions = conditions_of([])
+    plain = study_settings("CartPole-v1", _study_options())["irl_budget"]
+    same = study_settings("CartPole-v1", _study_options(irl=["theta_init=uniform"]))["irl_budget"]
+    zero = study_settings("CartPole-v1", _study_options(irl=["theta_init=zero"]))["irl_budget"]
+    assert same != plain  # the text differs ...
+    for stored, today in ((plain, same), (same, plain)):
+        cell = Cell("CartPole-v1", "ours", 1, (conditions[0].to_dict(),), 1024, stored)
+        (tmp_path / f"{cell.name}.json").write_text(json.dumps(
+            {"name": cell.name, "env_id": cell.env_id, "method": "ours", "seed": 1, "cell": cell.to_dict(),
+             "config": cell_config(cell), "inputs": cell_inputs(cell)}))
+        rerun = Cell("CartPole-v1", "ours", 1, (conditions[0].to_dict(),), 1024, today)
+        assert cached(rerun, tmp_path) is not None  # ... the reward's settings do not
+        other = Cell("CartPole-v1", "ours", 1, (conditions[0].to_dict(),), 1024, zero)
+        assert cached(other, tmp_path) is None
+        for budget, joined in ((today, [cell.name]), (zero, [])):
+            settings = {"CartPole-v1": {"conditions": conditions, "irl_budget": budget}}
+            assert [row["name"] for row in earlier_cells(tmp_path, settings, skip=set())] == joined

@@ -166,7 +166,8 @@ def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) 
         return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
     # cells that predate the checksum (sixth session, 2026-12-17) hold none: they are reused as they are
     if "bag_sha256" in cached and cached["bag_sha256"] != features.bag_sha256(spec.env_id):
-        return f"it read another recording of bags/{spec.env_id} (sha256 {cached['bag_sha256']}), not today's"
+        return f"it read another recording of {spec.env_id} (sha256 {cached['bag_sha256']}), not today's " \
+               f"{shipped_bag(spec.env_id)}"
     return None
 
 

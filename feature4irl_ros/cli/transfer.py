@@ -30,6 +30,7 @@ from feature4irl_ros.cli.transfer_cells import (
     run_irl,
     run_reference,
     run_retrain,
+    same_reward_settings,
 )
 from feature4irl_ros.cli.transfer_peers import run_peer
 from feature4irl_ros.core.tasks import task_settings, tasks_with
@@ -247,9 +248,8 @@ def earlier_cells(cells_dir: Path, settings: dict[str, Any], *, skip: set[str]) 
             continue
         known = {c.name for c in settings[data["env_id"]]["conditions"]}
         cell = Cell.from_dict(data["cell"])
-        overrides = settings[data["env_id"]]["irl_budget"].get("irl_overrides", {})
-        if cell.method in ("irl", "ours") and cell.irl_budget.get("irl_overrides", {}) != overrides:
-            continue  # a reward learned with other --irl settings is another study's
+        if cell.method in ("irl", "ours") and not same_reward_settings(cell, settings[data["env_id"]]["irl_budget"]):
+            continue  # a reward learned with other IRL settings is another study's
         if {c["name"] for c in cell.conditions} <= known and cached(cell, cells_dir) is not None:
             rows.append(data)
     return rows

@@ -82,9 +82,16 @@ def learner_config(env_id: str) -> Any:
     return LearnerConfig.from_task(env_id)
 
 
+def _without_overrides(cell: dict[str, Any]) -> dict[str, Any]:
+    """``cell`` less its ``--irl`` overrides as given: the IrlConfig they set is compared instead
+    (``config_record``), so ``--irl theta_init=zero`` and a task table that says ``zero`` are one reward."""
+    budget = {key: value for key, value in cell.get("irl_budget", {}).items() if key != "irl_overrides"}
+    return {**cell, "irl_budget": budget}
+
+
 def cell_config(cell: Cell) -> dict[str, Any]:
     """What a cached cell must still match to be reused (the cell itself and the settings it ran with)."""
-    config: dict[str, Any] = {"cell": cell.to_dict()}
+    config: dict[str, Any] = {"cell": _without_overrides(cell.to_dict())}
     if cell.method == "irl":
         config.update(config_record(cell.irl_spec()))
     elif cell.method in (*RETRAINED, "airl"):
@@ -120,7 +127,17 @@ def cached(cell: Cell, cells_dir: Path) -> dict[str, Any] | None:
     result: dict[str, Any] = json.loads(path.read_text())
     if "inputs" in result and result["inputs"] != cell_inputs(cell):
         return None
-    return result if config_matches(result.get("config"), cell_config(cell)) else None
+    stored = result.get("config")
+    if isinstance(stored, dict) and isinstance(stored.get("cell"), dict):  # cells before the effective compare
+        stored = {**stored, "cell": _without_overrides(stored["cell"])}
+    return result if config_matches(stored, cell_config(cell)) else None
+
+
+def same_reward_settings(cell: Cell, irl_budget: dict[str, Any]) -> bool:
+    """Whether an ``irl`` or ``ours`` cell learned its reward with the IrlConfig that ``irl_budget`` (this
+    run's, ``--irl`` included) sets today: the values compared, not the overrides as they were given."""
+    today = Cell(cell.env_id, "irl", cell.seed, irl_budget=dict(irl_budget))
+    return config_matches(config_record(cell.irl_spec()), config_record(today.irl_spec()))
 
 
 def _conditions(cell: Cell) -> list[Any]:
