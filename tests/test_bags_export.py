@@ -111,5 +111,5 @@ def test_the_peer_script_runs_hopper_v5_demonstrations_on_the_peer_venvs_hopper_
     done = subprocess.run([*command, "--peer-env", "Hopper-v4"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     result = json.loads(out.read_text())
-    assert (result["env_id"], result["sim_env_id"], result["demos"]) == ("Hopper-v5", "Hopper-v4", 25)
+    assert (result["env_id"], result["sim_env_id"], result["demos"]) == ("Hopper-v5", "Hopper-v4", 52)
     assert len(result["conditions"]["model.body_mass[torso]=4.9"]["returns"]) == 10

@@ -149,7 +149,7 @@ def test_shipped_bags_keep_their_ranking_and_selected_set(env_id: str) -> None:
 
 
 def test_the_hopper_bag_takes_the_reference_subset_and_ranks_as_the_exact_kde_does() -> None:
-    """25 episodes, 20,081 states: above ``exact_up_to``, so the labels come from a seeded reference subset;
+    """52 episodes, 44,410 states: above ``exact_up_to``, so the labels come from a seeded reference subset;
     its F-ranking under the task's settings (sums) must agree with the exact KDE's (the issue's 0.95;
     bench_selection measures 0.9999), and every seed picks forward progress (docs/selection.md)."""
     from scipy.stats import spearmanr
@@ -169,7 +169,8 @@ def test_the_hopper_bag_takes_the_reference_subset_and_ranks_as_the_exact_kde_do
     assert spearmanr(approx.ranking.scores[valid], truth[valid])[0] >= 0.95
     for seed in (0, 1, 2):
         chosen = select_features(demos, dataclasses.replace(config, seed=seed))
-        assert chosen.readable_names == ("rootz.position*rootx.velocity", "rootx.velocity"), seed
+        assert chosen.readable_names == ("rootz.position*rootx.velocity", "rootx.velocity", "rootz.position",
+                                         "rootz.velocity^2"), seed
 
 
 def test_task_table_selection_settings_apply_per_task_and_unknown_ones_are_refused() -> None:

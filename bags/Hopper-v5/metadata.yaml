@@ -15,15 +15,15 @@ rosbag2_bagfile_information:
       "foot_joint.position", "rootx.velocity", "rootz.velocity", "rooty.velocity",
       "thigh_joint.velocity", "leg_joint.velocity", "foot_joint.velocity"]'
   duration:
-    nanoseconds: 160640000000
+    nanoseconds: 355272000000
   files:
   - duration:
-      nanoseconds: 160640000000
-    message_count: 60243
+      nanoseconds: 355272000000
+    message_count: 133230
     path: Hopper-v5.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 60243
+  message_count: 133230
   relative_file_paths:
   - Hopper-v5.mcap
   ros_distro: rosbags
@@ -31,7 +31,7 @@ rosbag2_bagfile_information:
     nanoseconds_since_epoch: 0
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 20081
+  - message_count: 44410
     topic_metadata:
       name: /sim/state
       offered_qos_profiles: []
@@ -39,7 +39,7 @@ rosbag2_bagfile_information:
       type: feature4irl_msgs/msg/EnvState
       type_description_hash: 
         RIHS01_294928ab09d47c8b34f70f2b7b8b442dd63c61f78efe60f1915e5cfa01aa37e9
-  - message_count: 20056
+  - message_count: 44358
     topic_metadata:
       name: /sim/action
       offered_qos_profiles: []
@@ -47,7 +47,7 @@ rosbag2_bagfile_information:
       type: feature4irl_msgs/msg/Action
       type_description_hash: 
         RIHS01_25e698b28d944fe0346c603a4c00ac2c3d4f19bc07e089acbd26553dd811eb94
-  - message_count: 25
+  - message_count: 52
     topic_metadata:
       name: /demo/episode
       offered_qos_profiles: []
@@ -55,7 +55,7 @@ rosbag2_bagfile_information:
       type: feature4irl_msgs/msg/EpisodeSummary
       type_description_hash: 
         RIHS01_e1ef7b26aa746c663814d6648d40fecaeef204837abde9f0cabe712fa9335de5
-  - message_count: 20081
+  - message_count: 44410
     topic_metadata:
       name: /joint_states
       offered_qos_profiles: []
