@@ -43,6 +43,11 @@ REGENERATION_TIMES = (
     "`--check --accept-close` then compares a differing bag by its decoded content (episodes, states,",
     "actions, rewards, mean return within `--atol`, default 1e-3; experts must still be identical); on that",
     "CPU `bash tools/regenerate_shipped.sh --check --record-only --accept-close` passes (`all_close=True`).",
+    "Hopper-v5 (52 episodes, 2026-12-21): two recordings on one machine decoded to the same episodes bit for",
+    "bit, but the .mcap came out 1 byte longer (a zstd chunk compressed differently), so `--check` needs",
+    "`--accept-close` for it. Its first 25 episodes are not those of the 25-episode bag recorded on",
+    "2026-12-17 on another machine: equal lengths, states apart by up to 12.8 (a rounding difference in the",
+    "actions grows in the contact dynamics).",
 )
 
 

@@ -1,6 +1,7 @@
 #!/bin/bash
 # Hopper-v5 proposed cells, seeds 0-2, on a 52-episode bag (28 episodes of 1,000 steps, issue 13's
-# 25 × 1,000) at the task table's θ₀ = 0; the shipped bag has 25 episodes, 14 of 1,000 steps.
+# 25 × 1,000) at the task table's θ₀ = 0; the shipped bag then had 25 episodes, 14 of 1,000 steps.
+# Since 2026-12-21 this recording is the shipped bag (bags/Hopper-v5, the same checksums).
 # The bag: the shipped record command and seed with --episodes 52 (it extends the shipped bag episode for
 # episode, results/hopper-52-episode-probe/); $FEATURE4IRL_SHIPPED_DIR points the grid at it, with the
 # shipped expert beside it for the references. Each cell stores the bag's checksums.
