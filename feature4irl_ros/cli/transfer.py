@@ -61,6 +61,11 @@ cells:
   same budget, true reward); bc, gail (the policy as-is), airl (retrained on AIRL's reward) from
   imitation in the peer venv (bash tools/setup_peers.sh). random and expert always run (they
   normalise the scores). Every return: true reward, 10 held-out test seeds 1000000+i, deterministic.
+
+bags:
+  the checkout's bags/ (or the install's share/feature4irl_ros/bags); FEATURE4IRL_SHIPPED_DIR=DIR reads
+  the bags and experts from DIR instead (laid out like bags/). Cells store the bag's checksums, so cells
+  of another recording run again.
 """
 
 
