@@ -2,9 +2,10 @@
 # Hopper-v5 proposed cells, seeds 0-2, on a 52-episode bag (28 episodes of 1,000 steps, issue 13's
 # 25 × 1,000) at the task table's θ₀ = 0; the shipped bag then had 25 episodes, 14 of 1,000 steps.
 # Since 2026-12-21 this recording is the shipped bag (bags/Hopper-v5, the same checksums).
-# The bag: the shipped record command and seed with --episodes 52 (it extends the shipped bag episode for
-# episode, results/hopper-52-episode-probe/); $FEATURE4IRL_SHIPPED_DIR points the grid at it, with the
-# shipped expert beside it for the references. Each cell stores the bag's checksums.
+# The bag: the shipped record command and seed with --episodes 52 (on the machine that recorded the
+# 25-episode bag it extended that bag episode for episode; on this one its first 25 episodes differ in
+# floats, docs/experiments.md); $FEATURE4IRL_SHIPPED_DIR points the grid at it, with the shipped expert
+# beside it for the references. Each cell stores the bag's checksums.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 bags=${BAGS52:-/tmp/bags52}
