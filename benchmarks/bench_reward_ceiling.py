@@ -29,6 +29,7 @@ from pathlib import Path
 from bench_selection import emit  # the benchmarks' name=value printer (same folder)
 
 from feature4irl_ros.cli.experiments import reference_returns
+from feature4irl_ros.core.baselines import state_dim_of
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.learners import LearnerConfig
 from feature4irl_ros.core.perturbation import Condition
@@ -50,8 +51,8 @@ def hand_reward(env_id: str, text: str) -> tuple[str, LearnedReward]:
         (actions if match else state)[int(match.group(1)) if match else name.strip()] = float(weight)
     if sorted(actions) != list(range(len(actions))):
         raise SystemExit(f"--reward {text!r}: give a0^2 .. aN^2 all or none (got {sorted(actions)})")
-    names = task_settings(env_id).get("state_names", [])
-    features = FeatureSet.from_names(list(state), state_dim=len(names), env_id=env_id, state_names=names)
+    names = task_settings(env_id).get("state_names", [])  # readable names where the task table has them
+    features = FeatureSet.from_names(list(state), state_dim=state_dim_of(env_id), env_id=env_id, state_names=names)
     theta = (*state.values(), *(actions[j] for j in sorted(actions)))
     return label, LearnedReward(features, tuple(theta), 1.0, len(actions))
 

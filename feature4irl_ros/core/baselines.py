@@ -28,7 +28,8 @@ class BaselineError(InputError):
     """A baseline that cannot be built for this task (unknown name, missing list, no demos)."""
 
 
-def _state_dim(env_id: str, demos: Demonstrations | None) -> int:
+def state_dim_of(env_id: str, demos: Demonstrations | None = None) -> int:
+    """The task's state size: the demonstrations' when given, else the env's flat observation size."""
     if demos is not None:
         return demos.state_dim
     env = make_env(env_id)
@@ -59,7 +60,7 @@ def baseline_feature_set(name: str, env_id: str, *, demos: Demonstrations | None
         raise BaselineError(f"unknown baseline '{name}': choose one of {', '.join(BASELINES)}")
     config = dataclasses.replace(selection or SelectionConfig.for_task(env_id), seed=seed)
     settings = task_settings(env_id)
-    d = _state_dim(env_id, demos)
+    d = state_dim_of(env_id, demos)
     state_names = tuple(settings.get("state_names") or ())
     state_names = state_names if len(state_names) == d else ()
     if name in _TABLE_LISTS:
