@@ -1,14 +1,18 @@
 """The ``main()`` of every node: Jazzy's init / spin / shutdown pattern around one :class:`JobNode`.
 
 Signals are rclpy's own (``rclpy.init()`` installs its SIGINT and SIGTERM handlers): a signal shuts
-the context down between two callbacks, the spin ends with ``ExternalShutdownException`` and
-:meth:`JobNode.close` finalises (bag, checkpoints) before the process exits 0.
+the context down, the spin ends with ``ExternalShutdownException`` after the running callback and
+:meth:`JobNode.close` finalises (bag, checkpoints) before the process exits 0. rclpy's handler also
+calls Python's, whose default raises ``KeyboardInterrupt`` inside whatever callback is running (a
+state written to the bag but not yet counted), so Python's SIGINT handler is set to only log.
 """
 
 from __future__ import annotations
 
+import signal
 import threading
 from collections.abc import Callable
+from types import FrameType
 from typing import NoReturn
 
 import rclpy
@@ -65,6 +69,8 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
     An :class:`InputError` (bad parameter, file, bag) is logged as one fatal line and exits 2; any
     other exception is a bug and keeps its traceback.
     """
+    spinning = threading.Event()
+    _defer_sigint_to_rclpy(name, spinning)
     rclpy.init(args=args)
     node: JobNode | None = None
     exit_code = 0
@@ -72,6 +78,7 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
         node = make_node()
         executor = EXECUTORS[node.executor_kind]()
         executor.add_node(node)
+        spinning.set()
         while rclpy.ok() and not node.finished.done():
             executor.spin_until_future_complete(node.finished, timeout_sec=_SPIN_SLICE_S)
         exit_code = int(node.finished.result() or 0) if node.finished.done() else 0
@@ -86,3 +93,19 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
             node.destroy_node()
         rclpy.try_shutdown()
     raise SystemExit(exit_code)
+
+
+def _defer_sigint_to_rclpy(name: str, spinning: threading.Event) -> None:
+    """Once ``spinning`` is set, Python's SIGINT handler only logs and rclpy's handler stops the spin.
+
+    Before that (node construction) SIGINT raises ``KeyboardInterrupt`` as usual. Set before
+    ``rclpy.init``: ``signal.signal`` after it would replace rclpy's handler.
+    """
+
+    def defer(signum: int, frame: FrameType | None) -> None:
+        if not spinning.is_set():
+            raise KeyboardInterrupt
+        rclpy.logging.get_logger(name).info("SIGINT: finishing the running callback, then finalising")
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, defer)
