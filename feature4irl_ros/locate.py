@@ -25,6 +25,9 @@ from feature4irl_ros.errors import MissingFileError
 PACKAGE = "feature4irl_ros"
 MSG_PACKAGE = "feature4irl_msgs"
 SHIPPED_DIR_VARIABLE = "FEATURE4IRL_SHIPPED_DIR"
+SHIPPED_DIR_HELP = (f"the checkout's bags/ (or the install's share/feature4irl_ros/bags); {SHIPPED_DIR_VARIABLE}=DIR "
+                    "reads the bags and experts from DIR instead (laid out like bags/). Cells store the bag's "
+                    "checksums, so cells of another recording run again.")
 
 
 @functools.cache
@@ -74,7 +77,7 @@ def shipped_dir(explicit: Path | str | None = None) -> Path:
         candidates.append(checkout / "bags")
     candidates += [share / "bags" for share in _share_dirs(PACKAGE)]
     return _first(candidates, "manifest.json", "shipped experts and bags",
-                  "pass the folder explicitly (--shipped-dir / shipped_dir:=... / $FEATURE4IRL_SHIPPED_DIR), or run "
+                  f"pass the folder explicitly (--shipped-dir / shipped_dir:=... / ${SHIPPED_DIR_VARIABLE}), or run "
                   "tools/setup.sh in a checkout, or install the package (colcon build) so "
                   "share/feature4irl_ros/bags exists")
 

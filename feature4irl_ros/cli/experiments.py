@@ -441,9 +441,7 @@ def _references(tasks: Sequence[str], out: Path) -> dict[str, dict[str, Any]]:
 
 def register(subparsers: Any) -> None:
     parser = subparsers.add_parser("experiments", help="reproduce Table II: feature methods × tasks × seeds",
-                                   epilog="Bags and experts: the checkout's bags/, or FEATURE4IRL_SHIPPED_DIR=DIR "
-                                   "(laid out like bags/). Each cell stores its bag's checksums, so a cell of "
-                                   "another recording runs again.")
+                                   epilog=f"Bags and experts: {locate.SHIPPED_DIR_HELP}")
     parser.add_argument("--name", default=None, help="results/<name>/ (default full or quick)")
     parser.add_argument("--quick", action="store_true", help="reduced grid (≤ 15 min on 2 cores)")
     parser.add_argument("--tasks", nargs="+", default=None, choices=tasks_with("experiments"),

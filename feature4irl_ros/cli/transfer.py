@@ -12,6 +12,7 @@ import argparse
 import json
 import shutil
 import sys
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -63,10 +64,7 @@ cells:
   normalise the scores). Every return: true reward, 10 held-out test seeds 1000000+i, deterministic.
 
 bags:
-  the checkout's bags/ (or the install's share/feature4irl_ros/bags); FEATURE4IRL_SHIPPED_DIR=DIR reads
-  the bags and experts from DIR instead (laid out like bags/). Cells store the bag's checksums, so cells
-  of another recording run again.
-"""
+""" + textwrap.fill(locate.SHIPPED_DIR_HELP, width=104, initial_indent="  ", subsequent_indent="  ") + "\n"
 
 
 def register(subparsers: Any) -> None:
