@@ -4,7 +4,9 @@ Signals are rclpy's own (``rclpy.init()`` installs its SIGINT and SIGTERM handle
 the context down, the spin ends with ``ExternalShutdownException`` after the running callback and
 :meth:`JobNode.close` finalises (bag, checkpoints) before the process exits 0. rclpy's handler also
 calls Python's, whose default raises ``KeyboardInterrupt`` inside whatever callback is running (a
-state written to the bag but not yet counted), so Python's SIGINT handler is set to only log.
+state written to the bag but not yet counted), so Python's SIGINT handler is set to only log. rclpy
+shuts the context down from its own thread, so a callback that publishes meanwhile raises ``RCLError``
+(a RuntimeError): after a shutdown that is the signal, not a bug, and the node finalises and exits 0.
 """
 
 from __future__ import annotations
@@ -87,6 +89,11 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
     except InputError as error:
         (node.get_logger() if node else rclpy.logging.get_logger(name)).fatal(str(error))
         exit_code = 2
+    except RuntimeError as error:  # rclpy's RCLError
+        if rclpy.ok():
+            raise
+        # rclpy's signal thread shut the context down while a callback ran; it ended at its next rcl call
+        rclpy.logging.get_logger(name).info(f"a callback was cut short by the shutdown: {error}")
     finally:
         if node is not None:
             node.close()
