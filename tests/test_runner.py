@@ -1,4 +1,5 @@
-"""The nodes' runner: a signal ends the spin between callbacks, never inside one."""
+"""The nodes' runner: a signal ends the spin between callbacks, never inside one, and a callback cut
+short by the signal's shutdown ends the node like the signal."""
 
 from __future__ import annotations
 
@@ -13,11 +14,12 @@ import pytest
 BUSY_NODE = Path(__file__).parent / "helpers" / "busy_node.py"
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_lets_the_running_callback_finish_then_closes_and_exits_0(tmp_path: Path, signum: int) -> None:
-    log = tmp_path / "busy.log"
+def _signal_inside_a_callback(log: Path, signum: int, *options: str) -> int:
+    """Starts the busy node, signals it inside its second callback, returns its exit code."""
     with log.open("w") as out:
-        child = subprocess.Popen([sys.executable, str(BUSY_NODE), "0.4"], stdout=out, stderr=subprocess.STDOUT)
+        child = subprocess.Popen(
+            [sys.executable, str(BUSY_NODE), "0.4", *options], stdout=out, stderr=subprocess.STDOUT
+        )
     try:
         deadline = time.monotonic() + 60
         while "started 2" not in log.read_text():  # the signal lands inside a callback
@@ -29,10 +31,29 @@ def test_a_signal_lets_the_running_callback_finish_then_closes_and_exits_0(tmp_p
     finally:
         child.kill()
         child.wait()
+    return rc
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_lets_the_running_callback_finish_then_closes_and_exits_0(tmp_path: Path, signum: int) -> None:
+    log = tmp_path / "busy.log"
+    rc = _signal_inside_a_callback(log, signum)
     text = log.read_text()
     assert rc == 0, text
     closed = [line for line in text.splitlines() if line.startswith("closed")]
     assert len(closed) == 1, text
     started, finished = (int(part.split("=")[1]) for part in closed[0].split()[1:])
     assert started >= 2 and started == finished, text
+    assert "Traceback" not in text, text
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_publish_into_the_shut_down_context_ends_the_node_like_the_signal(tmp_path: Path, signum: int) -> None:
+    log = tmp_path / "busy.log"
+    rc = _signal_inside_a_callback(log, signum, "--publish")
+    text = log.read_text()
+    assert rc == 0, text
+    assert "cut short by the shutdown" in text, text  # the publish did meet the shut context
+    closed = [line for line in text.splitlines() if line.startswith("closed")]
+    assert len(closed) == 1, text
     assert "Traceback" not in text, text
