@@ -3,6 +3,9 @@ short by the signal's shutdown ends the node like the signal."""
 
 from __future__ import annotations
 
+import os
+import random
+import select
 import signal
 import subprocess
 import sys
@@ -12,6 +15,7 @@ from pathlib import Path
 import pytest
 
 BUSY_NODE = Path(__file__).parent / "helpers" / "busy_node.py"
+SAMPLE_PUBLISHER = Path(__file__).parent / "helpers" / "publish_samples.py"
 
 
 def _signal_inside_a_callback(log: Path, signum: int, *options: str) -> int:
@@ -57,3 +61,35 @@ def test_a_publish_into_the_shut_down_context_ends_the_node_like_the_signal(tmp_
     closed = [line for line in text.splitlines() if line.startswith("closed")]
     assert len(closed) == 1, text
     assert "Traceback" not in text, text
+
+
+@pytest.mark.slow
+def test_a_sigint_as_the_spin_begins_never_aborts_the_node() -> None:
+    """rclpy's signal thread can shut the context down while the EventsExecutor builds its wait set.
+
+    That spin raises ``RCLError``, and the executor then aborts the process when it is destroyed
+    (SIGABRT) unless the runner exits past it. The window is a few milliseconds after the node is
+    built, so the signal goes in 0-2 ms after the node says so, 50 times (before the fix, 5 of 120
+    signals sent 0-4 ms after it aborted, all of them within 2 ms; 9 of 150 in another run).
+    """
+    jitter = random.Random(0)
+    for attempt in range(50):
+        child = subprocess.Popen([sys.executable, str(SAMPLE_PUBLISHER), "11"], stdout=subprocess.PIPE,
+                                 stderr=subprocess.STDOUT)
+        assert child.stdout is not None
+        fd, said, deadline = child.stdout.fileno(), b"", time.monotonic() + 60
+        while b"published" not in said and time.monotonic() < deadline:
+            if select.select([fd], [], [], 0.05)[0]:
+                chunk = os.read(fd, 65536)
+                if not chunk:
+                    break
+                said += chunk
+        time.sleep(jitter.uniform(0.0, 0.002))
+        child.send_signal(signal.SIGINT)
+        try:
+            rest = child.communicate(timeout=30)[0]
+        finally:
+            child.kill()
+        output = (said + rest).decode(errors="replace")
+        assert b"published" in said, output
+        assert child.returncode == 0, f"attempt {attempt}: exit {child.returncode}\n{output}"

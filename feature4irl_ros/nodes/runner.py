@@ -7,11 +7,16 @@ calls Python's, whose default raises ``KeyboardInterrupt`` inside whatever callb
 state written to the bag but not yet counted), so Python's SIGINT handler is set to only log. rclpy
 shuts the context down from its own thread, so a callback that publishes meanwhile raises ``RCLError``
 (a RuntimeError): after a shutdown that is the signal, not a bug, and the node finalises and exits 0.
+Such an exit skips the interpreter's teardown (``os._exit``): rclpy 7.1.6's EventsExecutor, once a spin
+raised that way, aborts the process when it is destroyed ("Destroying callback manager with callbacks
+remaining", SIGABRT).
 """
 
 from __future__ import annotations
 
+import os
 import signal
+import sys
 import threading
 from collections.abc import Callable
 from types import FrameType
@@ -76,6 +81,7 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
     rclpy.init(args=args)
     node: JobNode | None = None
     exit_code = 0
+    cut_short = False
     try:
         node = make_node()
         executor = EXECUTORS[node.executor_kind]()
@@ -92,13 +98,18 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
     except RuntimeError as error:  # rclpy's RCLError
         if rclpy.ok():
             raise
-        # rclpy's signal thread shut the context down while a callback ran; it ended at its next rcl call
+        # rclpy's signal thread shut the context down while the spin ran; it ended at its next rcl call
         rclpy.logging.get_logger(name).info(f"a callback was cut short by the shutdown: {error}")
+        cut_short = True
     finally:
         if node is not None:
             node.close()
             node.destroy_node()
         rclpy.try_shutdown()
+    if cut_short:  # finalised above; the executor's destructor would abort (module docstring)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(exit_code)
     raise SystemExit(exit_code)
 
 
