@@ -1,0 +1,14 @@
+#!/bin/bash
+# Hopper-v5 transfer at B = 1e6 on the shipped 52-episode bag (since 2026-12-21): the rewards are the
+# grid's θ₀ = 0 proposed cells on that bag (results/mujoco-2026-12-16, seeds 0-2), the peers train on it.
+# The ceiling, expert and random cells read no bag, so the B = 1e6 study's cells are copied in and reused.
+cd "$(dirname "$0")/../.." || exit 1
+out=results/transfer-hopper-52-episode
+cp -n results/transfer-hopper-b1e6-theta-zero/cells/Hopper-v5-ceiling-*-seed[012].json "$out/cells/"
+cp -n results/transfer-hopper-b1e6-theta-zero/cells/Hopper-v5-{expert,random}-*.json "$out/cells/"
+T="nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 1 2 --budget 1000000 --name transfer-hopper-52-episode"
+$T --methods ours ceiling --irl-from results/mujoco-2026-12-16 --workers 2
+$T --methods bc gail --workers 2
+# 2026-12-21 (sixteenth session): the ours cells of seeds 0-1 and BC ran; the run was stopped before seed 2 and GAIL
+# for lack of time (this VM ran Hopper PPO at 300-650 env steps/s a process). BC alone:
+#   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 1 2 --budget 1000000 --name transfer-hopper-52-episode --methods bc --workers 1
