@@ -18,11 +18,12 @@ BUSY_NODE = Path(__file__).parent / "helpers" / "busy_node.py"
 SAMPLE_PUBLISHER = Path(__file__).parent / "helpers" / "publish_samples.py"
 
 
-def _signal_inside_a_callback(log: Path, signum: int, *options: str) -> int:
-    """Starts the busy node, signals it inside its second callback, returns its exit code."""
+def _signal_inside_a_callback(log: Path, signum: int, seconds: float, *options: str) -> int:
+    """Starts the busy node (callbacks of ``seconds``), signals it 0.1 s into its second callback,
+    returns its exit code."""
     with log.open("w") as out:
         child = subprocess.Popen(
-            [sys.executable, str(BUSY_NODE), "0.4", *options], stdout=out, stderr=subprocess.STDOUT
+            [sys.executable, str(BUSY_NODE), str(seconds), *options], stdout=out, stderr=subprocess.STDOUT
         )
     try:
         deadline = time.monotonic() + 60
@@ -41,7 +42,7 @@ def _signal_inside_a_callback(log: Path, signum: int, *options: str) -> int:
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_signal_lets_the_running_callback_finish_then_closes_and_exits_0(tmp_path: Path, signum: int) -> None:
     log = tmp_path / "busy.log"
-    rc = _signal_inside_a_callback(log, signum)
+    rc = _signal_inside_a_callback(log, signum, 0.4)
     text = log.read_text()
     assert rc == 0, text
     closed = [line for line in text.splitlines() if line.startswith("closed")]
@@ -54,7 +55,7 @@ def test_a_signal_lets_the_running_callback_finish_then_closes_and_exits_0(tmp_p
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_a_publish_into_the_shut_down_context_ends_the_node_like_the_signal(tmp_path: Path, signum: int) -> None:
     log = tmp_path / "busy.log"
-    rc = _signal_inside_a_callback(log, signum, "--publish")
+    rc = _signal_inside_a_callback(log, signum, 1.0, "--publish")  # 0.9 s of slack for a loaded machine
     text = log.read_text()
     assert rc == 0, text
     assert "cut short by the shutdown" in text, text  # the publish did meet the shut context
