@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import re
-import select
 import signal
 import subprocess
 import sys
@@ -22,6 +21,7 @@ from helpers.msg_samples import (
     to_rclpy,
     to_rosbags,
 )
+from helpers.processes import read_until
 
 from feature4irl_ros.msgs.typestore import msg_dir, type_name, typestore
 
@@ -76,20 +76,6 @@ def test_domain_is_isolated(ros_domain_id: int) -> None:
     assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
 
 
-def _read_until(child: subprocess.Popen[str], marker: str, timeout: float) -> str:
-    """What ``child`` wrote to stdout until ``marker`` appeared (or the timeout, or its exit)."""
-    assert child.stdout is not None
-    fd, text = child.stdout.fileno(), ""
-    deadline = time.monotonic() + timeout
-    while marker not in text and time.monotonic() < deadline:
-        if select.select([fd], [], [], 0.1)[0]:
-            chunk = os.read(fd, 65536)  # unbuffered: nothing is left behind in a Python buffer
-            if not chunk:
-                break
-            text += chunk.decode(errors="replace")
-    return text
-
-
 def test_every_message_crosses_processes_over_dds(rclpy_context) -> None:
     """A child process publishes each type; this process receives each with every field intact."""
     import rclpy
@@ -114,7 +100,7 @@ def test_every_message_crosses_processes_over_dds(rclpy_context) -> None:
         executor.shutdown()
         # the last message can arrive before the child's publish() returns: interrupt it only once it
         # says it is done, so the test checks delivery, not a SIGINT in the middle of publishing
-        said = _read_until(child, "published", timeout=20)
+        said = read_until(child, "published", timeout=20)
     finally:
         child.send_signal(signal.SIGINT)
         try:

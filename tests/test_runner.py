@@ -3,9 +3,7 @@ short by the signal's shutdown ends the node like the signal."""
 
 from __future__ import annotations
 
-import os
 import random
-import select
 import signal
 import subprocess
 import sys
@@ -13,6 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers.processes import read_until
 
 BUSY_NODE = Path(__file__).parent / "helpers" / "busy_node.py"
 SAMPLE_PUBLISHER = Path(__file__).parent / "helpers" / "publish_samples.py"
@@ -76,21 +75,14 @@ def test_a_sigint_as_the_spin_begins_never_aborts_the_node() -> None:
     jitter = random.Random(0)
     for attempt in range(50):
         child = subprocess.Popen([sys.executable, str(SAMPLE_PUBLISHER), "11"], stdout=subprocess.PIPE,
-                                 stderr=subprocess.STDOUT)
-        assert child.stdout is not None
-        fd, said, deadline = child.stdout.fileno(), b"", time.monotonic() + 60
-        while b"published" not in said and time.monotonic() < deadline:
-            if select.select([fd], [], [], 0.05)[0]:
-                chunk = os.read(fd, 65536)
-                if not chunk:
-                    break
-                said += chunk
+                                 stderr=subprocess.STDOUT, text=True)
+        said = read_until(child, "published", timeout=60)
         time.sleep(jitter.uniform(0.0, 0.002))
         child.send_signal(signal.SIGINT)
         try:
             rest = child.communicate(timeout=30)[0]
         finally:
             child.kill()
-        output = (said + rest).decode(errors="replace")
-        assert b"published" in said, output
+        output = said + rest
+        assert "published" in said, output
         assert child.returncode == 0, f"attempt {attempt}: exit {child.returncode}\n{output}"

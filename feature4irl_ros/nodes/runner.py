@@ -1,15 +1,15 @@
 """The ``main()`` of every node: Jazzy's init / spin / shutdown pattern around one :class:`JobNode`.
 
-Signals are rclpy's own (``rclpy.init()`` installs its SIGINT and SIGTERM handlers): a signal shuts
-the context down, the spin ends with ``ExternalShutdownException`` after the running callback and
+Signals are rclpy's own (``rclpy.init()`` installs its SIGINT and SIGTERM handlers): a signal shuts the
+context down, the spin ends with ``ExternalShutdownException`` after the running callback and
 :meth:`JobNode.close` finalises (bag, checkpoints) before the process exits 0. rclpy's handler also
-calls Python's, whose default raises ``KeyboardInterrupt`` inside whatever callback is running (a
-state written to the bag but not yet counted), so Python's SIGINT handler is set to only log. rclpy
-shuts the context down from its own thread, so a callback that publishes meanwhile raises ``RCLError``
-(a RuntimeError): after a shutdown that is the signal, not a bug, and the node finalises and exits 0.
-Such an exit skips the interpreter's teardown (``os._exit``): rclpy 7.1.6's EventsExecutor, once a spin
-raised that way, aborts the process when it is destroyed ("Destroying callback manager with callbacks
-remaining", SIGABRT).
+calls Python's, whose default raises ``KeyboardInterrupt`` inside whatever callback is running (a state
+written to the bag but not yet counted), so Python's SIGINT handler is set to only log. rclpy shuts the
+context down from its own thread, so a callback that publishes meanwhile, or the executor's own next rcl
+call, raises ``RCLError`` (a RuntimeError): after a shutdown that is the signal, not a bug, and the node
+finalises and exits 0. Such an exit skips the interpreter's teardown (``os._exit``): rclpy 7.1.6's
+EventsExecutor, once a spin raised that way, aborts the process when it is destroyed ("Destroying
+callback manager with callbacks remaining", SIGABRT).
 """
 
 from __future__ import annotations
@@ -99,7 +99,7 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
         if rclpy.ok():
             raise
         # rclpy's signal thread shut the context down while the spin ran; it ended at its next rcl call
-        rclpy.logging.get_logger(name).info(f"a callback was cut short by the shutdown: {error}")
+        rclpy.logging.get_logger(name).info(f"the spin was cut short by the shutdown: {error}")
         cut_short = True
     finally:
         if node is not None:

@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import os
+import select
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -80,3 +83,17 @@ def train_tiny_cartpole_policy(path: Path) -> Path:
     PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu",
         policy_kwargs={"net_arch": [8]}).learn(64).save(path)
     return path
+
+
+def read_until(child: subprocess.Popen[str], marker: str, timeout: float) -> str:
+    """What ``child`` wrote to stdout until ``marker`` appeared (or the timeout, or its exit)."""
+    assert child.stdout is not None
+    fd, text = child.stdout.fileno(), ""
+    deadline = time.monotonic() + timeout
+    while marker not in text and time.monotonic() < deadline:
+        if select.select([fd], [], [], 0.1)[0]:
+            chunk = os.read(fd, 65536)  # unbuffered: nothing is left behind in a Python buffer
+            if not chunk:
+                break
+            text += chunk.decode(errors="replace")
+    return text
