@@ -10,6 +10,9 @@ and scored ``(return - random) / (expert - random)`` with the grid's references
 - ``--reward LABEL:TERM=W,...``: θ over named features, e.g. ``'quad:s8^2=-1,s9^2=-1,a0^2=-0.1,a1^2=-0.1'``
   (state terms as ``FeatureSet.from_names`` reads them; ``aJ^2`` the squared action entries).
 
+``--learner KEY=VALUE ...`` overrides the learner for every reward (a LearnerConfig field such as
+``n_envs`` or ``policy_learning_rate``, else an SB3 argument such as ``n_steps``).
+
 Prints ``<tag>_<label>_seed<S>_return``, ``_score`` and each reward's score over the true reward's.
 
     python benchmarks/bench_reward_ceiling.py --env Reacher-v5 --steps 300000 \\
@@ -29,6 +32,7 @@ from pathlib import Path
 from bench_selection import emit  # the benchmarks' name=value printer (same folder)
 
 from feature4irl_ros.cli.experiments import reference_returns
+from feature4irl_ros.cli.key_values import learner_config_overrides
 from feature4irl_ros.core.baselines import state_dim_of
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.learners import LearnerConfig
@@ -64,14 +68,19 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds of the true and hand rewards")
     parser.add_argument("--cell", type=Path, action="append", default=[], help="a grid cell's JSON")
     parser.add_argument("--reward", action="append", default=[], help="LABEL:TERM=W,... (see above)")
+    parser.add_argument("--learner", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="learner overrides for every reward, e.g. n_envs=8 n_steps=256 gae_lambda=0.95")
     args = parser.parse_args()
     tag = args.env.split("-")[0].lower()
     emit("machine", f"{platform.node()} {os.cpu_count()} cores, load {os.getloadavg()[0]:.1f} at start")
-    emit("budget", f"{args.steps} env steps per learner, nominal env, the task table's irl learner")
+    overrides = learner_config_overrides(args.learner, "--learner")
+    config = LearnerConfig.from_task(args.env, **overrides, timesteps_per_epoch=args.steps)
+    emit("budget", f"{args.steps} env steps per learner, nominal env, the task table's irl learner"
+         + (f" with {' '.join(args.learner)}" if args.learner else ""))
+    emit("learner", json.dumps(config.to_dict(), sort_keys=True))
     references = reference_returns(args.env)
     emit(f"{tag}_random_return", round(references["random"], 2))
     emit(f"{tag}_expert_return", round(references["expert"], 2))
-    config = LearnerConfig.from_task(args.env, timesteps_per_epoch=args.steps)
     runs: list[tuple[str, int, LearnedReward | None]] = [("true", seed, None) for seed in args.seeds]
     for text in args.reward:
         label, reward = hand_reward(args.env, text)

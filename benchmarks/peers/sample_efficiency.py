@@ -69,18 +69,10 @@ def export_demos(env_id: str, out: Path) -> tuple[Any, Path]:
 
 
 def learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
-    """``KEY=VALUE`` pairs as LearnerConfig overrides: a LearnerConfig field (``gamma``, ``n_envs``, ...)
-    or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...)."""
-    import dataclasses
+    """``KEY=VALUE`` pairs as LearnerConfig overrides (``cli.key_values.learner_config_overrides``)."""
+    from feature4irl_ros.cli.key_values import learner_config_overrides
 
-    from feature4irl_ros.cli.key_values import key_values
-    from feature4irl_ros.core.learners import LearnerConfig
-
-    fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
-    values = key_values(pairs, "--ours-learner")
-    overrides = {key: value for key, value in values.items() if key in fields}
-    algo_kwargs = {key: value for key, value in values.items() if key not in fields}
-    return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
+    return learner_config_overrides(pairs, "--ours-learner")
 
 
 def irl_overrides(pairs: Sequence[str]) -> dict[str, Any]:

@@ -35,6 +35,19 @@ def irl_config_overrides(pairs: Sequence[str], flag: str, *, fixed: Collection[s
     return key_values(pairs, flag, sorted(f.name for f in dataclasses.fields(IrlConfig) if f.name not in fixed))
 
 
+def learner_config_overrides(pairs: Sequence[str], flag: str) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs as ``LearnerConfig.from_task`` overrides: a LearnerConfig field (``gamma``,
+    ``n_envs``, ...) or else an SB3 constructor argument (``n_steps``, ``gae_lambda``, ...), which goes
+    to ``algo_kwargs``."""
+    from feature4irl_ros.core.learners import LearnerConfig
+
+    fields = {f.name for f in dataclasses.fields(LearnerConfig)} - {"algo_kwargs", "timesteps_per_epoch"}
+    values = key_values(pairs, flag)
+    overrides = {key: value for key, value in values.items() if key in fields}
+    algo_kwargs = {key: value for key, value in values.items() if key not in fields}
+    return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
+
+
 def overrides_label(overrides: Mapping[str, Any] | None) -> str:
     """``"; IRL key = value"`` per override, sorted by key (``""`` for none): the tables' headings."""
     return "".join(f"; IRL {key} = {value}" for key, value in sorted((overrides or {}).items()))
