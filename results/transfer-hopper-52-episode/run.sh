@@ -12,3 +12,5 @@ $T --methods bc gail --workers 2
 # 2026-12-21 (sixteenth session): the ours cells of seeds 0-1 and BC ran; the run was stopped before seed 2 and GAIL
 # for lack of time (this VM ran Hopper PPO at 300-650 env steps/s a process). BC alone:
 #   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 1 2 --budget 1000000 --name transfer-hopper-52-episode --methods bc --workers 1
+# 2026-12-21 (seventeenth session): resumed 21:08 UTC; ours seed 2 ran (three cells, 2,396-3,645 s each). GAIL started
+# 22:47 and was stopped (Ctrl-C) at 49,152 of 1e6 generator steps: about 130 env steps/s a process on this VM.
