@@ -243,8 +243,9 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
             os.killpg(process.pid, signal.SIGKILL)
             pytest.fail("the study did not exit within 60 s of SIGINT; its output and stacks:\n"
                         + process.communicate()[0].decode()[-8000:])
-        # promptly: a running ceiling cell (50,000 PPO steps) would take longer than this to finish
-        assert time.monotonic() - interrupted < 15, output
+        # promptly, not after the running ceiling cells (the kept cells below show none finished); 30 s
+        # leaves room for the report and the teardown on a loaded machine (15.04 s seen at load ~3)
+        assert time.monotonic() - interrupted < 30, output
         assert process.returncode == 130 and "interrupted:" in output and "rerun to resume" in output
         assert not [pid for pid in workers if is_alive(pid)], "workers outlived the interrupted study"
         deadline = time.monotonic() + 10
