@@ -90,7 +90,8 @@ def main() -> None:
         runs.append((f"cell_{cell['method']}", int(cell["seed"]), LearnedReward.from_dict(cell["reward"])))
     scores: dict[str, list[float]] = {}
     for label, seed, reward in runs:
-        record = retrain(args.env, config, steps=args.steps, seed=seed, condition=Condition(), reward=reward)
+        record = retrain(args.env, config, steps=args.steps, seed=seed, condition=Condition(), reward=reward,
+                         progress_label=f"{tag} {label} seed{seed}", progress_every_s=120.0)
         score = (record["return_mean"] - references["random"]) / (references["expert"] - references["random"])
         emit(f"{tag}_{label}_seed{seed}_return", round(record["return_mean"], 2))
         emit(f"{tag}_{label}_seed{seed}_score", round(score, 3))

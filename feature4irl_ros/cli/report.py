@@ -14,7 +14,7 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     """Evaluates the newest IRL checkpoint on the true reward; writes PNGs; returns summary fields."""
     from feature4irl_ros.bags.reader import read_demonstrations
     from feature4irl_ros.core.checkpoint import RunDirectory
-    from feature4irl_ros.core.evaluation import evaluate_policy, model_policy, wasserstein_2d
+    from feature4irl_ros.core.evaluation import evaluate_policy, wasserstein_2d
     from feature4irl_ros.core.experts import ExpertPolicy
 
     demos = read_demonstrations(bag)
@@ -24,8 +24,8 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
     # matched the expert's feature expectations best. No true reward is used to pick it.
     best_epoch = int(min(history, key=lambda h: h["gap_norm"])["epoch"]) if history else None
     checkpoint = run.load(best_epoch)
-    model = ExpertPolicy.load(checkpoint.policy_path).model
-    result, episodes = evaluate_policy(model_policy(model, deterministic=True), env_id)
+    policy = ExpertPolicy.load(checkpoint.policy_path)  # + the obs_rms.json beside it, if the learner wrote one
+    result, episodes = evaluate_policy(lambda obs: policy.act(obs, deterministic=True), env_id)
     distance = wasserstein_2d(demos.states, episodes.states)
     summary: dict[str, Any] = {
         "features": [{"name": n, "readable": r, "score": s} for n, r, s in zip(

@@ -3,7 +3,8 @@
 Layout of a run directory::
 
     run.json              what the run is (env, feature set, seed, configs); a resume must match it
-    epoch_0003/           one complete epoch: state.json, policy.zip, rng.pkl (+ replay_buffer.pkl for SAC)
+    epoch_0003/           one complete epoch: state.json, policy.zip, rng.pkl (+ replay_buffer.pkl for SAC,
+                          + obs_rms.json for a learner that normalises observations)
     latest                name of the newest complete epoch directory
 
 An epoch directory is built under a temporary name and renamed into place (atomic on POSIX), so a
@@ -28,6 +29,7 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from feature4irl_ros.core.obs_stats import save_vec_normalize_stats
 from feature4irl_ros.core.spec_compare import differing_keys, matches_with_defaults
 from feature4irl_ros.errors import InputError
 
@@ -121,6 +123,9 @@ class RunDirectory:
         tmp = Path(tempfile.mkdtemp(dir=self.path, prefix=f".tmp-{epoch_dir_name(epoch)}-"))
         try:
             model.save(tmp / "policy.zip")
+            normalizing = model.get_vec_normalize_env()
+            if normalizing is not None:
+                save_vec_normalize_stats(normalizing, tmp)
             if save_replay_buffer and isinstance(model, OffPolicyAlgorithm):
                 model.save_replay_buffer(tmp / "replay_buffer.pkl")
             with open(tmp / "rng.pkl", "wb") as handle:

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from feature4irl_ros.core.demos import Demonstrations, Episode
+from feature4irl_ros.core.obs_stats import frozen_normalizer
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, action_dim_of, evaluate_features
 from feature4irl_ros.core.tasks import make_condition_env, task_settings
 from feature4irl_ros.errors import InputError
@@ -59,11 +60,15 @@ def check_disjoint_from_eval(demos: Demonstrations) -> None:
 
 
 def model_policy(model: object, *, deterministic: bool) -> Policy:
-    """Wrap an SB3 model's ``predict`` as ``(N, d) obs → (N, ...) actions``."""
+    """Wrap an SB3 model's ``predict`` as ``(N, d) raw obs → (N, ...) actions``.
+
+    A model trained behind ``VecNormalize`` acts on the observations scaled by its statistics as they
+    are now (frozen: training the model further does not change this policy's scaling)."""
     predict = model.predict  # type: ignore[attr-defined]
+    normalize = frozen_normalizer(model)
 
     def act(obs: FloatArray) -> NDArray[np.generic]:
-        actions, _ = predict(obs, deterministic=deterministic)
+        actions, _ = predict(obs if normalize is None else normalize(obs), deterministic=deterministic)
         return np.asarray(actions)
 
     return act

@@ -15,7 +15,6 @@ import re
 import sys
 import time
 import zipfile
-from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -31,6 +30,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.evaluation import Policy, collect_episodes, evaluate_policy
+from feature4irl_ros.core.obs_stats import OBS_STATS_FILE, ObsStats, write_obs_stats
 from feature4irl_ros.core.tasks import task_settings
 from feature4irl_ros.errors import InputError, MissingFileError
 
@@ -41,7 +41,6 @@ NONDETERMINISTIC_SAVE_PARAMS = ("start_time", "ep_info_buffer", "ep_success_buff
 # Zip entries SB3 writes that describe the machine, not the policy (kept in stats.json instead).
 MACHINE_ZIP_ENTRIES = ("system_info.txt",)
 FIXED_ZIP_TIME = (1980, 1, 1, 0, 0, 0)
-OBS_STATS_FILE = "obs_rms.json"
 _MEMORY_ADDRESS = re.compile(rb" at 0x[0-9a-f]+")
 
 
@@ -157,10 +156,8 @@ class ExpertPolicy:
         directory.mkdir(parents=True, exist_ok=True)
         save_model_reproducibly(self.model, directory / "policy.zip")
         if self.obs_rms is not None:
-            stats = {"mean": np.asarray(self.obs_rms.mean, dtype=np.float64).tolist(),
-                     "var": np.asarray(self.obs_rms.var, dtype=np.float64).tolist(),
-                     "clip_obs": float(self.clip_obs), "epsilon": float(self.epsilon)}
-            (directory / OBS_STATS_FILE).write_text(json.dumps(stats, indent=1) + "\n")
+            write_obs_stats(directory / OBS_STATS_FILE, self.obs_rms.mean, self.obs_rms.var, clip_obs=self.clip_obs,
+                            epsilon=self.epsilon)
         return directory / "policy.zip"
 
     @classmethod
@@ -207,14 +204,6 @@ class ExpertPolicy:
             raise InputError(f"observation statistics '{source}' need finite mean and var >= 0 of shape "
                              f"{obs_shape} (the policy's observations), got mean {mean.shape}, var "
                              f"{var.shape}: pass the {OBS_STATS_FILE} or VecNormalize file written with this policy")
-
-
-@dataclass
-class ObsStats:
-    """Frozen observation-normalisation statistics: ``mean`` and ``var`` of shape ``(d,)``."""
-
-    mean: NDArray[np.float64]
-    var: NDArray[np.float64]
 
 
 def _load_model(path: Path, algo: str) -> BaseAlgorithm:

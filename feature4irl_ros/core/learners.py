@@ -11,14 +11,16 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
 from stable_baselines3 import PPO, SAC
 from stable_baselines3.common.base_class import BaseAlgorithm
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
+from feature4irl_ros.core.obs_stats import OBS_STATS_FILE, load_obs_stats_into
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, LearnedRewardVecEnv
 from feature4irl_ros.core.tasks import make_condition_env, task_settings
 from feature4irl_ros.errors import InputError
@@ -47,8 +49,11 @@ class LearnerConfigError(InputError):
 class LearnerConfig:
     """Hyperparameters of the IRL policy learner.
 
-    ``algo_kwargs`` go to the SB3 constructor unchanged (e.g. ``n_steps``, ``ent_coef``, ``buffer_size``).
+    ``algo_kwargs`` go to the SB3 constructor unchanged (e.g. ``n_steps``, ``ent_coef``, ``buffer_size``);
+    their ``policy_kwargs`` (``activation_fn`` by name, ``log_std_init``, ...) join ``net_arch``.
     ``retrain``: ``"warm"`` continues one policy over epochs, ``"fresh"`` starts a new one each epoch.
+    ``normalize_observations``: the policy sees observations scaled by SB3's ``VecNormalize`` running
+    mean and variance (the rewards stay as they are); the statistics travel with the policy.
     """
 
     algo: str = "ppo"
@@ -59,6 +64,7 @@ class LearnerConfig:
     policy_learning_rate: float = 1e-3
     timesteps_per_epoch: int = 10_000
     retrain: str = "warm"
+    normalize_observations: bool = False
     algo_kwargs: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -69,6 +75,9 @@ class LearnerConfig:
         for name in ("n_envs", "batch_size", "timesteps_per_epoch"):
             if int(getattr(self, name)) < 1:
                 raise LearnerConfigError(f"learner {name} must be >= 1, got {getattr(self, name)}")
+        if not isinstance(self.normalize_observations, bool):
+            raise LearnerConfigError(f"learner normalize_observations must be true or false, got "
+                                     f"{self.normalize_observations!r}")
         object.__setattr__(self, "net_arch", tuple(int(n) for n in self.net_arch))
         object.__setattr__(self, "algo_kwargs", dict(self.algo_kwargs))
 
@@ -91,6 +100,7 @@ class LearnerConfig:
             "batch_size": int(irl.get("batch_size", 64)),
             "net_arch": tuple(irl.get("net_arch", (64, 64))),
             "policy_learning_rate": float(irl.get("policy_learning_rate", defaults["policy_learning_rate"])),
+            "normalize_observations": bool(irl.get("normalize_observations", False)),
             "algo_kwargs": {**defaults["algo_kwargs"], **dict(irl.get("learner_kwargs", {})),
                             **dict(overrides.pop("algo_kwargs", {}) or {})},
         }
@@ -131,16 +141,42 @@ def make_true_reward_venv(env_id: str, *, n_envs: int, condition: Condition | No
     return DummyVecEnv([lambda: make_condition_env(env_id, condition) for _ in range(n_envs)])
 
 
+def with_observation_normalization(config: LearnerConfig, venv: VecEnv) -> VecEnv:
+    """``venv`` wrapped in ``VecNormalize`` (observations only) when ``config.normalize_observations``.
+
+    Wrap outermost: the learned reward and the episode recorder inside it see the raw observations.
+    """
+    if not config.normalize_observations:
+        return venv
+    return VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=config.gamma)
+
+
 def build_learner(config: LearnerConfig, venv: VecEnv, *, seed: int) -> BaseAlgorithm:
-    """A new SB3 model on ``venv`` (CPU, seeded, silent)."""
+    """A new SB3 model on ``venv`` (CPU, seeded, silent); ``venv`` is already wrapped by
+    :func:`with_observation_normalization`."""
+    from feature4irl_ros.core.sb3_settings import policy_kwargs_from_json
+
     check_algo_fits(config, venv.action_space)
+    if config.normalize_observations and not isinstance(venv, VecNormalize):
+        raise LearnerConfigError("normalize_observations is set but the learner's env is not wrapped: build it "
+                                 "with with_observation_normalization")
+    algo_kwargs = dict(config.algo_kwargs)
+    policy_kwargs = {"net_arch": list(config.net_arch),
+                     **policy_kwargs_from_json(dict(algo_kwargs.pop("policy_kwargs", None) or {}))}
     kwargs: dict[str, Any] = {"gamma": config.gamma, "batch_size": config.batch_size,
-                              "learning_rate": config.policy_learning_rate,
-                              "policy_kwargs": {"net_arch": list(config.net_arch)}, **config.algo_kwargs}
+                              "learning_rate": config.policy_learning_rate, "policy_kwargs": policy_kwargs,
+                              **algo_kwargs}
     return ALGORITHMS[config.algo]("MlpPolicy", venv, seed=seed, verbose=0, device="cpu", **kwargs)
 
 
 def load_learner(config: LearnerConfig, path: str, venv: VecEnv) -> BaseAlgorithm:
-    """Reload a policy zip written by ``model.save`` (a pickle inside: only checkpoints this run wrote)."""
-    return ALGORITHMS[config.algo].load(path, env=venv, device="cpu")
+    """Reload a policy zip written by ``model.save`` (a pickle inside: only checkpoints this run wrote),
+    and, when the config normalises observations, the statistics saved beside it into ``venv``."""
+    model = ALGORITHMS[config.algo].load(path, env=venv, device="cpu")
+    if config.normalize_observations:
+        if not isinstance(venv, VecNormalize):
+            raise LearnerConfigError("normalize_observations is set but the learner's env is not wrapped: build "
+                                     "it with with_observation_normalization")
+        load_obs_stats_into(venv, Path(path).with_name(OBS_STATS_FILE))
+    return model
 

@@ -43,7 +43,9 @@ from feature4irl_ros.core.learners import (
     check_algo_fits,
     load_learner,
     make_reward_venv,
+    with_observation_normalization,
 )
+from feature4irl_ros.core.obs_stats import restore, snapshot
 from feature4irl_ros.core.reward_wrapper import (
     FeatureFunction,
     ScaledFeatures,
@@ -332,7 +334,7 @@ class MaxEntIRL:
         venv = make_reward_venv(self.env_id, self.features, theta, n_envs=lcfg.n_envs,
                                 normalize_reward=cfg.normalize_reward)
         recorder = EpisodeRecorder(venv) if cfg.mu_learner_from == "training" else None
-        learner_env = venv if recorder is None else recorder
+        learner_env = with_observation_normalization(lcfg, venv if recorder is None else recorder)
         model: BaseAlgorithm | None = None
         first_epoch, env_steps, wall_offset = 1, 0, 0.0
         if self.run_dir is not None:
@@ -350,7 +352,7 @@ class MaxEntIRL:
                     model.load_replay_buffer(ckpt.replay_buffer_path)
                 restore_rng_state(ckpt.rng, model)
         stopped = converged = False
-        best: tuple[float, int, dict[str, Any]] | None = None
+        best: tuple[float, int, dict[str, Any], Any] | None = None  # gap, epoch, weights, obs statistics
         for epoch in range(first_epoch, cfg.epochs + 1):
             if self.stop.is_set():
                 stopped = True
@@ -421,7 +423,7 @@ class MaxEntIRL:
                 wall_s=wall_offset + time.perf_counter() - start)
             history.append(stats)
             if cfg.final_policy == "best_gap" and (best is None or stats.gap_norm < best[0]):
-                best = (stats.gap_norm, epoch, copy.deepcopy(model.policy.state_dict()))
+                best = (stats.gap_norm, epoch, copy.deepcopy(model.policy.state_dict()), snapshot(learner_env))
             if self.run_dir is not None:
                 state = {"epoch": epoch, "theta": theta.tolist(), "env_steps": env_steps, "wall_s": stats.wall_s,
                          "mu_expert": mu_e.tolist(), "mu_learner": mu_a.tolist(),
@@ -437,6 +439,7 @@ class MaxEntIRL:
             best_epoch = min(history, key=lambda h: h.gap_norm).epoch
             if best is not None and best[1] == best_epoch:
                 model.policy.load_state_dict(best[2])
+                restore(learner_env, best[3])
             elif self.run_dir is not None and best_epoch != history[-1].epoch:
                 model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), learner_env)
         return IrlResult(theta=self.in_feature_units(theta), best_epoch=best_epoch, model=model, history=history,

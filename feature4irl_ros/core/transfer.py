@@ -25,7 +25,13 @@ from feature4irl_ros.core.evaluation import (
     train_seeds,
 )
 from feature4irl_ros.core.feature_set import FeatureSet
-from feature4irl_ros.core.learners import LearnerConfig, build_learner, make_reward_venv, make_true_reward_venv
+from feature4irl_ros.core.learners import (
+    LearnerConfig,
+    build_learner,
+    make_reward_venv,
+    make_true_reward_venv,
+    with_observation_normalization,
+)
 from feature4irl_ros.core.perturbation import Condition
 from feature4irl_ros.core.reward_wrapper import FeatureFunction, reward_feature_variants
 from feature4irl_ros.errors import InputError
@@ -108,12 +114,14 @@ def retrain(env_id: str, learner: LearnerConfig, *, steps: int, seed: int, condi
         venv = make_reward_venv(env_id, reward.feature_function(), reward.weights(), n_envs=learner.n_envs,
                                 normalize_reward=False, condition=condition)
     venv.seed(train_seeds(seed, _RETRAIN_ENV)[0])
+    venv = with_observation_normalization(learner, venv)
     model = build_learner(learner, venv, seed=train_seeds(seed, _RETRAIN_MODEL)[0])
     callback = None if progress_label is None else ProgressLine(progress_label, steps, every_s=progress_every_s)
     model.learn(total_timesteps=int(steps), progress_bar=False, callback=callback)
     train_s = time.perf_counter() - start
+    policy = model_policy(model, deterministic=True)
     venv.close()
-    result, _ = evaluate_policy(model_policy(model, deterministic=True), env_id, condition=condition)
+    result, _ = evaluate_policy(policy, env_id, condition=condition)
     return evaluation_record(result, wall_s=time.perf_counter() - start, train_s=train_s,
                              env_steps=int(model.num_timesteps), retrain_steps=int(steps))
 
