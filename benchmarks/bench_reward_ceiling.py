@@ -91,7 +91,7 @@ def main() -> None:
     scores: dict[str, list[float]] = {}
     for label, seed, reward in runs:
         record = retrain(args.env, config, steps=args.steps, seed=seed, condition=Condition(), reward=reward,
-                         progress_label=f"{tag} {label} seed{seed}", progress_every_s=120.0)
+                         progress_label=" ".join([tag, label, f"seed{seed}", *args.learner]), progress_every_s=120.0)
         score = (record["return_mean"] - references["random"]) / (references["expert"] - references["random"])
         emit(f"{tag}_{label}_seed{seed}_return", round(record["return_mean"], 2))
         emit(f"{tag}_{label}_seed{seed}_score", round(score, 3))

@@ -100,7 +100,7 @@ class LearnerConfig:
             "batch_size": int(irl.get("batch_size", 64)),
             "net_arch": tuple(irl.get("net_arch", (64, 64))),
             "policy_learning_rate": float(irl.get("policy_learning_rate", defaults["policy_learning_rate"])),
-            "normalize_observations": bool(irl.get("normalize_observations", False)),
+            "normalize_observations": irl.get("normalize_observations", False),
             "algo_kwargs": {**defaults["algo_kwargs"], **dict(irl.get("learner_kwargs", {})),
                             **dict(overrides.pop("algo_kwargs", {}) or {})},
         }
