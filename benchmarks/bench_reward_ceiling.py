@@ -10,6 +10,7 @@ and scored ``(return - random) / (expert - random)`` with the grid's references
 - ``--reward LABEL:TERM=W,...``: θ over named features, e.g. ``'quad:s8^2=-1,s9^2=-1,a0^2=-0.1,a1^2=-0.1'``
   (state terms as ``FeatureSet.from_names`` reads them; ``aJ^2`` the squared action entries).
 
+``--skip-true`` leaves the true reward out (its learner ran elsewhere).
 ``--learner KEY=VALUE ...`` overrides the learner for every reward (a LearnerConfig field such as
 ``n_envs`` or ``policy_learning_rate``, else an SB3 argument such as ``n_steps``).
 
@@ -68,6 +69,8 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="seeds of the true and hand rewards")
     parser.add_argument("--cell", type=Path, action="append", default=[], help="a grid cell's JSON")
     parser.add_argument("--reward", action="append", default=[], help="LABEL:TERM=W,... (see above)")
+    parser.add_argument("--skip-true", action="store_true",
+                        help="train no learner on the true reward (its figure comes from another run)")
     parser.add_argument("--learner", nargs="+", default=[], metavar="KEY=VALUE",
                         help="learner overrides for every reward, e.g. n_envs=8 n_steps=256 gae_lambda=0.95")
     args = parser.parse_args()
@@ -81,7 +84,8 @@ def main() -> None:
     references = reference_returns(args.env)
     emit(f"{tag}_random_return", round(references["random"], 2))
     emit(f"{tag}_expert_return", round(references["expert"], 2))
-    runs: list[tuple[str, int, LearnedReward | None]] = [("true", seed, None) for seed in args.seeds]
+    runs: list[tuple[str, int, LearnedReward | None]] = [] if args.skip_true else [
+        ("true", seed, None) for seed in args.seeds]
     for text in args.reward:
         label, reward = hand_reward(args.env, text)
         runs += [(label, seed, reward) for seed in args.seeds]
@@ -97,7 +101,7 @@ def main() -> None:
         emit(f"{tag}_{label}_seed{seed}_score", round(score, 3))
         emit(f"{tag}_{label}_seed{seed}_train_s", round(record["train_s"], 1))
         scores.setdefault(label, []).append(score)
-    true = sum(scores["true"]) / len(scores["true"])
+    true = sum(scores["true"]) / len(scores["true"]) if "true" in scores else 0.0
     for label, values in scores.items():
         mean = sum(values) / len(values)
         emit(f"{tag}_{label}_score_mean", round(mean, 3))
