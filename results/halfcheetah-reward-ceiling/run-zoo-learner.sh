@@ -1,0 +1,11 @@
+#!/bin/bash
+# HalfCheetah-v5: a learner with the expert's zoo PPO settings (task table expert.hyperparams: 1 env x 512 steps,
+# batch 64, lr 2.0633e-05, 20 epochs, gamma 0.98, GAE 0.92, clip 0.1, [256, 256] ReLU, log_std_init -2) and
+# normalize_observations (the expert also normalised its rewards; this learner does not), on the true reward for
+# 1e6 env steps, seed 0. Output: bench-zoo-learner.txt beside this file; progress lines on stderr.
+cd "$(dirname "$0")/../.." || exit 1
+exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps 1000000 --seeds 0 \
+    --learner normalize_observations=true n_envs=1 gamma=0.98 batch_size=64 'net_arch=[256,256]' \
+    policy_learning_rate=2.0633e-05 n_steps=512 ent_coef=0.000401762 clip_range=0.1 n_epochs=20 gae_lambda=0.92 \
+    max_grad_norm=0.8 vf_coef=0.58096 'policy_kwargs={"log_std_init":-2,"ortho_init":false,"activation_fn":"relu"}' \
+    > results/halfcheetah-reward-ceiling/bench-zoo-learner.txt
