@@ -3,6 +3,7 @@
 # batch 64, lr 2.0633e-05, 20 epochs, gamma 0.98, GAE 0.92, clip 0.1, [256, 256] ReLU, log_std_init -2) and
 # normalize_observations (the expert also normalised its rewards; this learner does not), on the true reward for
 # 1e6 env steps, seed 0. Output: bench-zoo-learner.txt beside this file; progress lines on stderr.
+# Not run yet (2026-12-22): about 150 env steps/s on this 2-core VM in a 2,048-step probe, so about two hours.
 cd "$(dirname "$0")/../.." || exit 1
 exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps 1000000 --seeds 0 \
     --learner normalize_observations=true n_envs=1 gamma=0.98 batch_size=64 'net_arch=[256,256]' \
