@@ -1,12 +1,15 @@
 #!/bin/bash
 # HalfCheetah-v5: a learner with the expert's zoo PPO settings (task table expert.hyperparams: 1 env x 512 steps,
 # batch 64, lr 2.0633e-05, 20 epochs, gamma 0.98, GAE 0.92, clip 0.1, [256, 256] ReLU, log_std_init -2) and
-# normalize_observations (the expert also normalised its rewards; this learner does not), on the true reward for
-# 1e6 env steps, seed 0. Output: bench-zoo-learner.txt beside this file; progress lines on stderr.
-# Not run yet (2026-12-22): about 150 env steps/s on this 2-core VM in a 2,048-step probe, so about two hours.
+# normalize_observations (the expert also normalised its rewards; this learner does not), on the true reward,
+# seed 0, for STEPS env steps (first argument, default 1e6). Output: bench-zoo-learner-<STEPS>.txt beside this
+# file; progress lines on stderr.
+# 2026-12-22 (eighteenth session): run with 300000 only (about 150 env steps/s on this 2-core VM in a 2,048-step
+# probe, so 1e6 would take about two hours).
+steps="${1:-1000000}"
 cd "$(dirname "$0")/../.." || exit 1
-exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps 1000000 --seeds 0 \
+exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps "$steps" --seeds 0 \
     --learner normalize_observations=true n_envs=1 gamma=0.98 batch_size=64 'net_arch=[256,256]' \
     policy_learning_rate=2.0633e-05 n_steps=512 ent_coef=0.000401762 clip_range=0.1 n_epochs=20 gae_lambda=0.92 \
     max_grad_norm=0.8 vf_coef=0.58096 'policy_kwargs={"log_std_init":-2,"ortho_init":false,"activation_fn":"relu"}' \
-    > results/halfcheetah-reward-ceiling/bench-zoo-learner.txt
+    > "results/halfcheetah-reward-ceiling/bench-zoo-learner-$steps.txt"
