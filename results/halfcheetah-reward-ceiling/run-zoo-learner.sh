@@ -4,8 +4,8 @@
 # normalize_observations (the expert also normalised its rewards; this learner does not), on the true reward,
 # seed 0, for STEPS env steps (first argument, default 1e6). Output: bench-zoo-learner-<STEPS>.txt beside this
 # file; progress lines on stderr.
-# 2026-12-22 (eighteenth session): run with 300000 only (about 150 env steps/s on this 2-core VM in a 2,048-step
-# probe, so 1e6 would take about two hours).
+# 2026-12-22 (eighteenth session): run with 300000 only (280 env steps/s on average on this 2-core VM, so 1e6
+# would take about an hour).
 steps="${1:-1000000}"
 cd "$(dirname "$0")/../.." || exit 1
 exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps "$steps" --seeds 0 \
