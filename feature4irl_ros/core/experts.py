@@ -30,7 +30,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.evaluation import Policy, collect_episodes, evaluate_policy
-from feature4irl_ros.core.obs_stats import OBS_STATS_FILE, ObsStats, write_obs_stats
+from feature4irl_ros.core.obs_stats import OBS_STATS_FILE, ObsStats, check_stats, scale_observations, write_obs_stats
 from feature4irl_ros.core.tasks import task_settings
 from feature4irl_ros.errors import InputError, MissingFileError
 
@@ -140,8 +140,8 @@ class ExpertPolicy:
     def normalize(self, obs: NDArray[np.float64]) -> NDArray[np.float64]:
         if self.obs_rms is None:
             return obs
-        scaled = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
-        return np.clip(scaled, -self.clip_obs, self.clip_obs)
+        return scale_observations(obs, self.obs_rms.mean, self.obs_rms.var, epsilon=self.epsilon,
+                                  clip_obs=self.clip_obs)
 
     def act(self, obs: NDArray[np.float64], *, deterministic: bool = True) -> NDArray[Any]:
         actions, _ = self.model.predict(self.normalize(np.asarray(obs, dtype=np.float64)), deterministic=deterministic)
@@ -197,13 +197,8 @@ class ExpertPolicy:
         if self.obs_rms is None:
             return
         space = self.model.observation_space
-        obs_shape = space.shape if space is not None else None
-        mean, var = np.asarray(self.obs_rms.mean, dtype=np.float64), np.asarray(self.obs_rms.var, dtype=np.float64)
-        if obs_shape is None or mean.shape != obs_shape or var.shape != obs_shape \
-                or not (np.all(np.isfinite(mean)) and np.all(np.isfinite(var))) or np.any(var < 0):
-            raise InputError(f"observation statistics '{source}' need finite mean and var >= 0 of shape "
-                             f"{obs_shape} (the policy's observations), got mean {mean.shape}, var "
-                             f"{var.shape}: pass the {OBS_STATS_FILE} or VecNormalize file written with this policy")
+        check_stats(source, self.obs_rms.mean, self.obs_rms.var, space.shape if space is not None else None,
+                    fix=f"pass the {OBS_STATS_FILE} or VecNormalize file written with this policy")
 
 
 def _load_model(path: Path, algo: str) -> BaseAlgorithm:

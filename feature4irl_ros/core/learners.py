@@ -151,15 +151,19 @@ def with_observation_normalization(config: LearnerConfig, venv: VecEnv) -> VecEn
     return VecNormalize(venv, norm_obs=True, norm_reward=False, gamma=config.gamma)
 
 
+def _require_wrapped(config: LearnerConfig, venv: VecEnv) -> None:
+    if config.normalize_observations and not isinstance(venv, VecNormalize):
+        raise LearnerConfigError("normalize_observations is set but the learner's env is not wrapped: build it "
+                                 "with with_observation_normalization")
+
+
 def build_learner(config: LearnerConfig, venv: VecEnv, *, seed: int) -> BaseAlgorithm:
     """A new SB3 model on ``venv`` (CPU, seeded, silent); ``venv`` is already wrapped by
     :func:`with_observation_normalization`."""
     from feature4irl_ros.core.sb3_settings import policy_kwargs_from_json
 
     check_algo_fits(config, venv.action_space)
-    if config.normalize_observations and not isinstance(venv, VecNormalize):
-        raise LearnerConfigError("normalize_observations is set but the learner's env is not wrapped: build it "
-                                 "with with_observation_normalization")
+    _require_wrapped(config, venv)
     algo_kwargs = dict(config.algo_kwargs)
     policy_kwargs = {"net_arch": list(config.net_arch),
                      **policy_kwargs_from_json(dict(algo_kwargs.pop("policy_kwargs", None) or {}))}
@@ -173,10 +177,8 @@ def load_learner(config: LearnerConfig, path: str, venv: VecEnv) -> BaseAlgorith
     """Reload a policy zip written by ``model.save`` (a pickle inside: only checkpoints this run wrote),
     and, when the config normalises observations, the statistics saved beside it into ``venv``."""
     model = ALGORITHMS[config.algo].load(path, env=venv, device="cpu")
+    _require_wrapped(config, venv)
     if config.normalize_observations:
-        if not isinstance(venv, VecNormalize):
-            raise LearnerConfigError("normalize_observations is set but the learner's env is not wrapped: build "
-                                     "it with with_observation_normalization")
         load_obs_stats_into(venv, Path(path).with_name(OBS_STATS_FILE))
     return model
 

@@ -11,6 +11,7 @@ import copy
 import json
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +42,22 @@ def write_obs_stats(path: Path, mean: Any, var: Any, *, clip_obs: float, epsilon
     path.write_text(json.dumps(stats, indent=1) + "\n")
 
 
+def scale_observations(obs: NDArray[np.float64], mean: NDArray[np.float64], var: NDArray[np.float64], *,
+                       epsilon: float, clip_obs: float) -> NDArray[np.float64]:
+    """``clip((obs - mean) / sqrt(var + epsilon), ±clip_obs)``, VecNormalize's scaling: (N, d) -> (N, d)."""
+    return np.clip((np.asarray(obs, dtype=np.float64) - mean) / np.sqrt(var + epsilon), -clip_obs, clip_obs)
+
+
+def check_stats(source: str, mean: Any, var: Any, shape: tuple[int, ...] | None, *, fix: str) -> None:
+    """Raises InputError (naming ``source`` and ``fix``) unless mean and var are finite, var >= 0, and
+    both shaped like the observations (``shape``)."""
+    mean, var = np.asarray(mean, dtype=np.float64), np.asarray(var, dtype=np.float64)
+    if shape is None or mean.shape != shape or var.shape != shape or not np.all(np.isfinite(mean)) \
+            or not np.all(np.isfinite(var)) or np.any(var < 0):
+        raise InputError(f"observation statistics '{source}' need finite mean and var >= 0 of shape {shape}, got "
+                         f"mean {mean.shape}, var {var.shape}: {fix}")
+
+
 def save_vec_normalize_stats(venv: Any, directory: Path) -> None:
     """``directory/obs_rms.json`` from a ``VecNormalize`` env's current observation statistics."""
     rms = venv.obs_rms
@@ -62,11 +79,7 @@ def load_obs_stats_into(venv: Any, path: Path) -> None:
     except (ValueError, KeyError, TypeError) as error:
         raise InputError(f"observation statistics '{path}' are unreadable ({error}): delete the checkpoint's "
                          "epoch to resume from the one before") from error
-    shape = venv.obs_rms.mean.shape
-    if mean.shape != shape or var.shape != shape or not np.all(np.isfinite(mean)) \
-            or not np.all(np.isfinite(var)) or np.any(var < 0):
-        raise InputError(f"observation statistics '{path}' need finite mean and var >= 0 of shape {shape}, got "
-                         f"mean {mean.shape}, var {var.shape}: they belong to another env or are damaged")
+    check_stats(str(path), mean, var, venv.obs_rms.mean.shape, fix="they belong to another env or are damaged")
     venv.obs_rms.mean, venv.obs_rms.var, venv.obs_rms.count = mean, var, count
 
 
@@ -77,14 +90,8 @@ def frozen_normalizer(model: Any) -> Callable[[NDArray[np.float64]], NDArray[np.
     venv = get_env() if get_env is not None else None
     if venv is None or not venv.norm_obs:
         return None
-    rms = copy.deepcopy(venv.obs_rms)
-    scale = np.sqrt(np.asarray(rms.var, dtype=np.float64) + venv.epsilon)
-    mean, clip = np.asarray(rms.mean, dtype=np.float64), float(venv.clip_obs)
-
-    def normalize(obs: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.clip((np.asarray(obs, dtype=np.float64) - mean) / scale, -clip, clip)
-
-    return normalize
+    mean, var = np.array(venv.obs_rms.mean, dtype=np.float64), np.array(venv.obs_rms.var, dtype=np.float64)
+    return partial(scale_observations, mean=mean, var=var, epsilon=float(venv.epsilon), clip_obs=float(venv.clip_obs))
 
 
 def snapshot(venv: Any) -> Any:
