@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import sys
 import time
+from collections import deque
 from collections.abc import Mapping
 from typing import Any, TextIO
 
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from feature4irl_ros.errors import InputError
@@ -35,19 +37,29 @@ def policy_kwargs_from_json(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 class ProgressLine(BaseCallback):
-    """Prints ``[label] steps/total, steps/s, mean return of the last episodes`` every ``every_s`` seconds."""
+    """Prints ``[label] steps/total, steps/s, mean true return of the last episodes`` every ``every_s`` seconds.
 
-    def __init__(self, label: str, total_timesteps: int, *, every_s: float = 30.0, stream: TextIO | None = None):
+    The return of an ended episode is Monitor's ``info["episode"]["r"]`` where the env has a Monitor (the
+    experts'), else the sum of ``info["true_reward"]`` (a learned-reward env's) or of the env's rewards
+    (a true-reward env without a Monitor: the ceiling's). Mean over the last ``window`` episodes.
+    """
+
+    def __init__(self, label: str, total_timesteps: int, *, every_s: float = 30.0, stream: TextIO | None = None,
+                 window: int = 100):
         super().__init__()
         self.label, self.total, self.every_s = label, int(total_timesteps), float(every_s)
         self.stream = stream or sys.stderr
         self._start = self._last = 0.0
+        self._returns: deque[float] = deque(maxlen=window)
+        self._running: np.ndarray | None = None
 
     def _on_training_start(self) -> None:
         self._start = self._last = time.perf_counter()
+        self._running = None
         self._say("started")
 
     def _on_step(self) -> bool:
+        self._track_returns()
         now = time.perf_counter()
         if now - self._last >= self.every_s:
             self._last = now
@@ -57,10 +69,22 @@ class ProgressLine(BaseCallback):
     def _on_training_end(self) -> None:
         self._say("finished")
 
+    def _track_returns(self) -> None:
+        rewards, dones, infos = (self.locals.get(key) for key in ("rewards", "dones", "infos"))
+        if rewards is None or dones is None or infos is None:
+            return
+        rewards = np.asarray(rewards, dtype=np.float64).reshape(-1)
+        if self._running is None or self._running.shape != rewards.shape:
+            self._running = np.zeros_like(rewards)
+        self._running += [float(info.get("true_reward", reward)) for info, reward in zip(infos, rewards, strict=True)]
+        for j in np.flatnonzero(np.asarray(dones).reshape(-1)):
+            episode = infos[j].get("episode")
+            self._returns.append(float(episode["r"]) if episode else float(self._running[j]))
+            self._running[j] = 0.0
+
     def _say(self, phase: str) -> None:
         elapsed = max(time.perf_counter() - self._start, 1e-9)
-        returns = [info["r"] for info in self.model.ep_info_buffer] if self.model.ep_info_buffer else []
-        recent = f", mean return of the last {len(returns)} episodes {sum(returns) / len(returns):.1f}" \
-            if returns else ""
+        recent = f", mean true return of the last {len(self._returns)} episodes " \
+                 f"{sum(self._returns) / len(self._returns):.1f}" if self._returns else ""
         print(f"[{self.label}] {phase}: {self.num_timesteps:,}/{self.total:,} steps, {elapsed:.0f} s, "
               f"{self.num_timesteps / elapsed:,.0f} steps/s{recent}", file=self.stream, flush=True)
