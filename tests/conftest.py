@@ -16,8 +16,15 @@ from pathlib import Path
 import pytest
 
 # Domain ids 1..100 are valid for Fast DDS on Linux without port clashes; 0 (the default) is avoided.
-_DOMAIN_ID = str(1 + os.getpid() % 100)
+# Under pytest-xdist each of the n workers owns a block of 100 // n ids: its tests' domain and the private
+# domains its pipelines pick (FEATURE4IRL_DOMAIN_IDS) never meet another worker's.
+_WORKER = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0").removeprefix("gw"))
+_BLOCK = 100 // int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+_FIRST_ID = 1 + _WORKER * _BLOCK
+_DOMAIN_ID = str(_FIRST_ID + os.getpid() % _BLOCK)
 os.environ["ROS_DOMAIN_ID"] = os.environ.get("FEATURE4IRL_TEST_DOMAIN_ID", _DOMAIN_ID)
+if "PYTEST_XDIST_WORKER" in os.environ:
+    os.environ["FEATURE4IRL_DOMAIN_IDS"] = f"{_FIRST_ID}-{_FIRST_ID + _BLOCK - 1}"
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_STATIC_PEERS", None)
 os.environ.setdefault("PYTHONUNBUFFERED", "1")

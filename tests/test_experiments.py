@@ -65,6 +65,7 @@ def test_local_backend_runs_the_grid_and_writes_results(tmp_path: Path, capfd: p
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ray")  # one Ray instance at a time under pytest-xdist
 def test_ray_backend_runs_the_grid_on_a_local_instance(tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="install the extra: bash tools/setup.sh --extras ray")
     results = run_grid(_two_runs(), tmp_path, backend="ray")
@@ -249,3 +250,49 @@ def test_bad_irl_overrides_fail_before_any_cell_runs(pair: str, expected: str) -
     assert "Traceback" not in done.stderr and not (locate.work_dir() / "results" / name).exists()
     if pair.startswith("epochs"):
         assert "theta_init" in done.stderr and "epochs," not in done.stderr
+
+
+def test_learner_overrides_enter_the_config_and_keep_cells_apart(tmp_path: Path) -> None:
+    import dataclasses
+
+    from feature4irl_ros.cli.experiments import CellFeatures, earlier_cells, grid_learner_overrides, run_configs
+
+    overrides = grid_learner_overrides(["n_envs=1", "normalize_observations=true", "n_steps=128",
+                                        'policy_kwargs={"activation_fn":"relu"}'])
+    zoo = RunSpec("CartPole-v1", "linear", 0, **TINY, learner_overrides=overrides)
+    _, learner = run_configs(zoo)
+    assert (learner.n_envs, learner.normalize_observations, learner.timesteps_per_epoch) == (1, True, 256)
+    assert learner.algo_kwargs["n_steps"] == 128 and learner.algo_kwargs["policy_kwargs"] == {"activation_fn": "relu"}
+    assert learner.algo_kwargs["gae_lambda"] == run_configs(dataclasses.replace(zoo, learner_overrides={}))[1] \
+        .algo_kwargs["gae_lambda"]  # the task table's other SB3 arguments stay
+    plain = RunSpec("CartPole-v1", "linear", 1, **TINY)
+    (tmp_path / "cells").mkdir()
+    features = CellFeatures()
+    for spec in (zoo, plain):
+        cell = {**dataclasses.asdict(spec), "config": config_record(spec), "features": features(spec)}
+        (tmp_path / "cells" / f"{spec.name}.json").write_text(json.dumps(cell))
+    assert [r["seed"] for r in earlier_cells(tmp_path, ["CartPole-v1"], skip=set())] == [1]
+    with_zoo = earlier_cells(tmp_path, ["CartPole-v1"], skip=set(), learner_overrides=overrides)
+    assert [r["seed"] for r in with_zoo] == [0]
+    label = table_label(with_zoo, ["CartPole-v1"], quick=False, retrain="warm", learner_overrides=overrides)
+    assert "; learner n_envs = 1; learner n_steps = 128; learner normalize_observations = True; learner " \
+           "policy_kwargs = {'activation_fn': 'relu'}; budgets" in label
+
+
+@pytest.mark.parametrize("pair, expected", [
+    ("retrain=fresh", "--learner retrain: the grid sets these"),
+    ("timesteps_per_epoch=5", "--learner timesteps_per_epoch: the grid sets these"),
+    ("algo=sac", "SAC needs continuous (Box) actions"),
+    ("n_steps", "--learner 'n_steps': write KEY=VALUE"),
+])
+def test_bad_learner_overrides_fail_before_any_cell_runs(pair: str, expected: str) -> None:
+    import subprocess
+    import sys
+
+    from feature4irl_ros import locate
+
+    name = f"test-bad-learner-{pair.partition('=')[0]}"
+    done = subprocess.run([sys.executable, "-m", "feature4irl_ros.cli", "experiments", "--name", name, "--quick",
+                           "--tasks", "CartPole-v1", "--learner", pair], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and "feature4irl experiments: error: " + expected in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr and not (locate.work_dir() / "results" / name).exists()

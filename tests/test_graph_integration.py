@@ -14,6 +14,9 @@ from helpers.processes import stop as _stop
 
 from feature4irl_ros.core.experts import sha256_of
 
+# one worker runs the whole module under pytest-xdist: its module-scoped fixtures are built once
+pytestmark = pytest.mark.xdist_group("test_graph_integration")
+
 N_EPISODES = 4
 EPOCHS = 2
 

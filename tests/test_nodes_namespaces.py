@@ -11,6 +11,9 @@ from helpers.processes import start_node, stop, train_tiny_cartpole_policy
 
 from feature4irl_ros.locate import shipped_dir
 
+# one worker runs the whole module under pytest-xdist: its module-scoped fixtures are built once
+pytestmark = pytest.mark.xdist_group("test_nodes_namespaces")
+
 EPISODES = 6
 
 

@@ -17,6 +17,9 @@ from helpers.processes import start_node as _start
 from helpers.processes import stop as _stop
 from helpers.processes import train_tiny_cartpole_policy
 
+# one worker runs the whole module under pytest-xdist: its module-scoped fixtures are built once
+pytestmark = pytest.mark.xdist_group("test_nodes_sim_expert")
+
 
 # ----------------------------------------------------------------------------------------- helpers
 def _number(log: Path, pattern: str) -> int:

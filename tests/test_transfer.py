@@ -185,6 +185,7 @@ def test_a_job_starts_after_the_job_it_waits_on_and_gets_its_result() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ray")  # one Ray instance at a time under pytest-xdist
 def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="install the extra: bash tools/setup.sh --extras ray")
     from ray.cluster_utils import Cluster

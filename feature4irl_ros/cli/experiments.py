@@ -23,10 +23,10 @@ import numpy as np
 
 from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
-from feature4irl_ros.cli.key_values import irl_config_overrides, overrides_label
+from feature4irl_ros.cli.key_values import irl_config_overrides, learner_config_overrides, overrides_label
 from feature4irl_ros.core.spec_compare import matches_with_defaults
 from feature4irl_ros.core.tasks import task_settings, tasks_with
-from feature4irl_ros.errors import MissingFileError
+from feature4irl_ros.errors import InputError, MissingFileError
 
 METHODS = ("linear", "all", "random", "hand-picked", "proposed")
 # IrlConfig fields each cell's budget sets, so `--irl` cannot
@@ -35,8 +35,9 @@ GRID_IRL_FIELDS = ("epochs", "num_rollouts", "eval_episodes", "stop_rel_gap", "m
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One cell run: task, feature method, seed and budget; ``irl_overrides``: IrlConfig fields set over
-    the task table's (``experiments --irl``), stored in the cell's config like every other setting."""
+    """One cell run: task, feature method, seed and budget; ``irl_overrides`` / ``learner_overrides``:
+    IrlConfig / LearnerConfig fields set over the task table's (``experiments --irl`` / ``--learner``),
+    stored in the cell's config like every other setting."""
 
     env_id: str
     method: str
@@ -48,6 +49,7 @@ class RunSpec:
     stop_rel_gap: float | None = None
     max_wall_s: float | None = None
     irl_overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
+    learner_overrides: dict[str, Any] = dataclasses.field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -69,11 +71,13 @@ def paper_tasks() -> list[str]:
 
 
 def make_grid(tasks: Sequence[str], methods: Sequence[str], seeds: Sequence[int], *, quick: bool,
-              retrain: str = "warm", irl_overrides: dict[str, Any] | None = None) -> list[RunSpec]:
+              retrain: str = "warm", irl_overrides: dict[str, Any] | None = None,
+              learner_overrides: dict[str, Any] | None = None) -> list[RunSpec]:
     specs: list[RunSpec] = []
     for env_id in tasks:
         budget = grid_budget(env_id, quick=quick)
-        specs.extend(RunSpec(env_id, method, seed, retrain=retrain, irl_overrides=dict(irl_overrides or {}), **budget)
+        specs.extend(RunSpec(env_id, method, seed, retrain=retrain, irl_overrides=dict(irl_overrides or {}),
+                             learner_overrides=dict(learner_overrides or {}), **budget)
                      for method in methods for seed in seeds)
     return specs
 
@@ -102,7 +106,8 @@ def run_configs(spec: RunSpec) -> tuple[Any, Any]:
     irl = IrlConfig.from_task(spec.env_id, **{**spec.irl_overrides, "epochs": spec.epochs,
                                               "num_rollouts": spec.num_rollouts, "eval_episodes": 10,
                                               "stop_rel_gap": spec.stop_rel_gap, "max_wall_s": spec.max_wall_s})
-    learner = LearnerConfig.from_task(spec.env_id, timesteps_per_epoch=spec.timesteps_per_epoch, retrain=spec.retrain)
+    learner = LearnerConfig.from_task(spec.env_id, **spec.learner_overrides,
+                                      timesteps_per_epoch=spec.timesteps_per_epoch, retrain=spec.retrain)
     return irl, learner
 
 
@@ -159,9 +164,10 @@ class CellFeatures:
 def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) -> str | None:
     """Why a stored cell no longer answers ``spec`` (other IRL/learner config or feature names), or None."""
     if not config_matches(cached.get("config"), config_record(spec)):
-        with_irl = f" with --irl {' '.join(f'{k}={v}' for k, v in spec.irl_overrides.items())}" \
-            if spec.irl_overrides else ""
-        return f"its IRL or learner settings differ from the task table's{with_irl}"
+        given = "".join(f" with {flag} {' '.join(f'{k}={v}' for k, v in overrides.items())}"
+                        for flag, overrides in (("--irl", spec.irl_overrides), ("--learner", spec.learner_overrides))
+                        if overrides)
+        return f"its IRL or learner settings differ from the task table's{given}"
     if cached.get("features") != features(spec):
         return f"it ran features {cached.get('features')}, the selection gives {features(spec)} today"
     # cells that predate the checksum (sixth session, 2026-12-17) hold none: they are reused as they are
@@ -394,10 +400,12 @@ def write_results(results: Sequence[dict[str, Any]], out: Path, *, label: str, c
 
 
 def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str], features: CellFeatures | None = None,
-                  irl_overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
+                  irl_overrides: dict[str, Any] | None = None,
+                  learner_overrides: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """Finished cells of these tasks from earlier calls into the same folder (other methods or seeds)
     whose config and features are still current: those of the task table with this call's
-    ``irl_overrides`` (``--irl``). The table covers everything run so far with these settings."""
+    ``irl_overrides`` and ``learner_overrides`` (``--irl``, ``--learner``). The table covers everything
+    run so far with these settings."""
     rows = []
     features = features or CellFeatures()
     for path in sorted((out / "cells").glob("*.json")):
@@ -405,7 +413,8 @@ def earlier_cells(out: Path, tasks: Sequence[str], *, skip: set[str], features: 
         if result.get("env_id") not in tasks or path.stem in skip:
             continue
         # today's settings for the cell's task, method, seed and budget, not the ones it ran with
-        spec = dataclasses.replace(_spec_of(result), irl_overrides=dict(irl_overrides or {}))
+        spec = dataclasses.replace(_spec_of(result), irl_overrides=dict(irl_overrides or {}),
+                                   learner_overrides=dict(learner_overrides or {}))
         reason = stale_reason(result, spec, features)
         if reason is None:
             rows.append(result)
@@ -456,19 +465,47 @@ def register(subparsers: Any) -> None:
                         help="IrlConfig fields over the task table's, e.g. theta_init=zero learning_rate=0.1 "
                              "(VALUE as JSON, else text; not the budget, which the grid sets); stored in each "
                              "cell's config, so use its own --name")
+    parser.add_argument("--learner", nargs="+", default=[], metavar="KEY=VALUE",
+                        help="LearnerConfig fields (n_envs, gamma, net_arch, normalize_observations, ...) or SB3 "
+                             "arguments (n_steps, gae_lambda, policy_kwargs, ...) over the task table's learner; "
+                             "not timesteps_per_epoch (the grid's budget) nor retrain (--retrain); stored in each "
+                             "cell's config, so use its own --name")
     parser.set_defaults(func=_run)
 
 
+def grid_learner_overrides(pairs: Sequence[str]) -> dict[str, Any]:
+    """``--learner KEY=VALUE`` pairs as LearnerConfig overrides; the grid's own fields are an InputError."""
+    overrides = learner_config_overrides(pairs, "--learner")
+    fixed = sorted({"retrain", "timesteps_per_epoch"} & {*overrides, *overrides.get("algo_kwargs", {})})
+    if fixed:
+        raise InputError(f"--learner {', '.join(fixed)}: the grid sets these (its budget and --retrain); "
+                         "give the others, e.g. n_envs=1 normalize_observations=true")
+    return overrides
+
+
+def check_learner_fits(learner: Any, env_id: str) -> None:
+    """A learner that cannot act in ``env_id`` (SAC on discrete actions) is an error before any cell runs."""
+    import gymnasium as gym
+
+    from feature4irl_ros.core.learners import check_algo_fits
+
+    env = gym.make(env_id)
+    try:
+        check_algo_fits(learner, env.action_space)
+    finally:
+        env.close()
+
+
 def table_label(results: list[dict[str, Any]], tasks: list[str], *, quick: bool, retrain: str,
-                irl_overrides: dict[str, Any] | None = None) -> str:
+                irl_overrides: dict[str, Any] | None = None, learner_overrides: dict[str, Any] | None = None) -> str:
     """The table's heading: grid kind, the seeds its rows hold (earlier calls' cells included), budgets
-    and any ``--irl`` overrides."""
+    and any ``--irl`` and ``--learner`` overrides."""
     budgets = "; ".join(f"{t} {b['epochs']} epochs × {b['timesteps_per_epoch']} steps, stop at rel. gap "
                         f"{b['stop_rel_gap']}" + (f", ≤ {b['max_wall_s']} s" if b["max_wall_s"] else "")
                         for t in tasks for b in [grid_budget(t, quick=quick)])
     seeds = ", ".join(map(str, sorted({int(r["seed"]) for r in results})))
     kind = "QUICK grid (reduced budget, not comparable to the paper's)" if quick else "full grid"
-    changed = overrides_label(irl_overrides)
+    changed = overrides_label(irl_overrides) + overrides_label(learner_overrides, section="learner")
     return f"{kind}, seeds {seeds or 'none'}, retrain {retrain}{changed}; budgets per run: {budgets}"
 
 
@@ -483,11 +520,14 @@ def _run(args: argparse.Namespace) -> int:
         print(f"[experiments] {env_id}: no '{method}' list in the task table, that cell is left out", flush=True)
     seeds = args.seeds or ([0] if quick else [0, 1, 2])
     irl_overrides = irl_config_overrides(args.irl, "--irl", fixed=GRID_IRL_FIELDS)
+    learner_overrides = grid_learner_overrides(args.learner)
     name = args.name or ("quick" if quick else "full")
     specs = [spec for spec in make_grid(tasks, methods, seeds, quick=quick, retrain=args.retrain,
-                                        irl_overrides=irl_overrides) if (spec.env_id, spec.method) in runnable]
-    for spec in specs[:1]:
-        run_configs(spec)  # a value IrlConfig rejects (theta_init=sideways) fails here, before any cell runs
+                                        irl_overrides=irl_overrides, learner_overrides=learner_overrides)
+             if (spec.env_id, spec.method) in runnable]
+    for spec in {spec.env_id: spec for spec in specs}.values():
+        # a value the configs reject (theta_init=sideways, SAC on CartPole) fails here, before any cell runs
+        check_learner_fits(run_configs(spec)[1], spec.env_id)
     out = locate.work_dir() / "results" / name
     out.mkdir(parents=True, exist_ok=True)
     print(f"[experiments] {len(specs)} runs -> {out} (backend {args.backend})", flush=True)
@@ -501,9 +541,10 @@ def _run(args: argparse.Namespace) -> int:
     results = run_grid(specs, out, backend=args.backend, workers=args.workers, address=args.address, on_result=report,
                        features=features)
     results += earlier_cells(out, tasks_with("experiments"), skip={spec.name for spec in specs}, features=features,
-                             irl_overrides=irl_overrides)
+                             irl_overrides=irl_overrides, learner_overrides=learner_overrides)
     covered = table_tasks(tasks, results)
-    label = table_label(results, covered, quick=quick, retrain=args.retrain, irl_overrides=irl_overrides)
+    label = table_label(results, covered, quick=quick, retrain=args.retrain, irl_overrides=irl_overrides,
+                        learner_overrides=learner_overrides)
     references = _references(covered, out)
     write_results(results, out, label=label, command="feature4irl " + " ".join(sys.argv[1:]), references=references)
     print((out / "table.md").read_text())

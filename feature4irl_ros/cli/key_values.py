@@ -48,6 +48,9 @@ def learner_config_overrides(pairs: Sequence[str], flag: str) -> dict[str, Any]:
     return {**overrides, "algo_kwargs": algo_kwargs} if algo_kwargs else overrides
 
 
-def overrides_label(overrides: Mapping[str, Any] | None) -> str:
-    """``"; IRL key = value"`` per override, sorted by key (``""`` for none): the tables' headings."""
-    return "".join(f"; IRL {key} = {value}" for key, value in sorted((overrides or {}).items()))
+def overrides_label(overrides: Mapping[str, Any] | None, *, section: str = "IRL") -> str:
+    """``"; IRL key = value"`` per override (``section`` names the config), sorted by key, SB3 arguments
+    (``algo_kwargs``) one by one (``""`` for none): the tables' headings."""
+    flat = {key: value for key, value in (overrides or {}).items() if key != "algo_kwargs"}
+    flat.update((overrides or {}).get("algo_kwargs", {}))
+    return "".join(f"; {section} {key} = {value}" for key, value in sorted(flat.items()))

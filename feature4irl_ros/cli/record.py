@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from feature4irl_ros.errors import InputError
 from feature4irl_ros.locate import expert_dir, work_dir
 
 
@@ -29,10 +30,32 @@ def venv_bin(name: str) -> str:
     return str(candidate) if candidate.exists() else name
 
 
+DOMAIN_IDS_VAR = "FEATURE4IRL_DOMAIN_IDS"
+
+
+def private_domain_ids() -> list[int]:
+    """The ROS domain ids a private domain is drawn from: ``$FEATURE4IRL_DOMAIN_IDS`` (``LO-HI``, within
+    1-100; default 1-100), less the caller's own ``ROS_DOMAIN_ID`` so its nodes never join the private graph."""
+    text = os.environ.get(DOMAIN_IDS_VAR, "1-100")
+    try:
+        low, high = (int(part) for part in text.split("-"))
+    except ValueError:
+        raise InputError(f"{DOMAIN_IDS_VAR}='{text}' is not a range LO-HI of ROS domain ids, e.g. 1-50") from None
+    if not 1 <= low <= high <= 100:
+        raise InputError(f"{DOMAIN_IDS_VAR}='{text}' must lie within 1-100 (valid ROS domain ids on localhost)")
+    own = os.environ.get("ROS_DOMAIN_ID", "0")
+    ids = [i for i in range(low, high + 1) if str(i) != own]
+    if not ids:
+        raise InputError(f"{DOMAIN_IDS_VAR}='{text}' holds only this shell's ROS_DOMAIN_ID={own}: widen the range")
+    return ids
+
+
 def private_ros_env(domain_id: int | None = None) -> dict[str, str]:
-    """Environment for child processes: a private ROS domain, discovery on localhost only."""
+    """Environment for child processes: a private ROS domain (``domain_id``, or one drawn from
+    :func:`private_domain_ids`), discovery on localhost only."""
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(domain_id if domain_id is not None else random.SystemRandom().randint(1, 100))
+    env["ROS_DOMAIN_ID"] = str(domain_id if domain_id is not None
+                               else random.SystemRandom().choice(private_domain_ids()))
     env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env.pop("ROS_STATIC_PEERS", None)
     env["PYTHONUNBUFFERED"] = "1"
