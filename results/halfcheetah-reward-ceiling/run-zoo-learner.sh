@@ -6,6 +6,8 @@
 # file; progress lines on stderr.
 # 2026-12-22 (eighteenth session): run with 300000 only (280 env steps/s on average on this 2-core VM, so 1e6
 # would take about an hour).
+# 2026-12-22 (nineteenth session): run with 1000000 (03:24-04:12 UTC, 300-605 env steps/s beside other jobs): 4765.07,
+# normalised 0.781.
 steps="${1:-1000000}"
 cd "$(dirname "$0")/../.." || exit 1
 exec nice -n 5 .venv/bin/python benchmarks/bench_reward_ceiling.py --env HalfCheetah-v5 --steps "$steps" --seeds 0 \
