@@ -232,20 +232,24 @@ def test_irl_overrides_enter_the_config_and_keep_cells_apart(tmp_path: Path) -> 
     assert "; IRL learning_rate = 0.1; IRL theta_init = zero; budgets" in label
 
 
-@pytest.mark.parametrize("pair, expected", [
-    ("epochs=3", "--irl 'epochs=3': write KEY=VALUE, KEY one of "),  # the budget is the grid's
-    ("theta=zero", "--irl 'theta=zero': write KEY=VALUE, KEY one of "),
-    ("theta_init=sideways", "unknown theta_init 'sideways'"),
+@pytest.mark.parametrize("flag, pair, expected", [
+    ("--irl", "epochs=3", "--irl 'epochs=3': write KEY=VALUE, KEY one of "),  # the budget is the grid's
+    ("--irl", "theta=zero", "--irl 'theta=zero': write KEY=VALUE, KEY one of "),
+    ("--irl", "theta_init=sideways", "unknown theta_init 'sideways'"),
+    ("--learner", "retrain=fresh", "--learner retrain: the grid sets these"),
+    ("--learner", "timesteps_per_epoch=5", "--learner timesteps_per_epoch: the grid sets these"),
+    ("--learner", "algo=sac", "SAC needs continuous (Box) actions"),
+    ("--learner", "n_steps", "--learner 'n_steps': write KEY=VALUE"),
 ])
-def test_bad_irl_overrides_fail_before_any_cell_runs(pair: str, expected: str) -> None:
+def test_bad_overrides_fail_before_any_cell_runs(flag: str, pair: str, expected: str) -> None:
     import subprocess
     import sys
 
     from feature4irl_ros import locate
 
-    name = f"test-bad-irl-{pair.partition('=')[0]}"
+    name = f"test-bad{flag.replace('-', '_')}-{pair.partition('=')[0]}"
     done = subprocess.run([sys.executable, "-m", "feature4irl_ros.cli", "experiments", "--name", name, "--quick",
-                           "--tasks", "CartPole-v1", "--irl", pair], capture_output=True, text=True, timeout=120)
+                           "--tasks", "CartPole-v1", flag, pair], capture_output=True, text=True, timeout=120)
     assert done.returncode == 2 and "feature4irl experiments: error: " + expected in done.stderr, done.stderr
     assert "Traceback" not in done.stderr and not (locate.work_dir() / "results" / name).exists()
     if pair.startswith("epochs"):
@@ -277,22 +281,3 @@ def test_learner_overrides_enter_the_config_and_keep_cells_apart(tmp_path: Path)
     label = table_label(with_zoo, ["CartPole-v1"], quick=False, retrain="warm", learner_overrides=overrides)
     assert "; learner n_envs = 1; learner n_steps = 128; learner normalize_observations = True; learner " \
            "policy_kwargs = {'activation_fn': 'relu'}; budgets" in label
-
-
-@pytest.mark.parametrize("pair, expected", [
-    ("retrain=fresh", "--learner retrain: the grid sets these"),
-    ("timesteps_per_epoch=5", "--learner timesteps_per_epoch: the grid sets these"),
-    ("algo=sac", "SAC needs continuous (Box) actions"),
-    ("n_steps", "--learner 'n_steps': write KEY=VALUE"),
-])
-def test_bad_learner_overrides_fail_before_any_cell_runs(pair: str, expected: str) -> None:
-    import subprocess
-    import sys
-
-    from feature4irl_ros import locate
-
-    name = f"test-bad-learner-{pair.partition('=')[0]}"
-    done = subprocess.run([sys.executable, "-m", "feature4irl_ros.cli", "experiments", "--name", name, "--quick",
-                           "--tasks", "CartPole-v1", "--learner", pair], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 2 and "feature4irl experiments: error: " + expected in done.stderr, done.stderr
-    assert "Traceback" not in done.stderr and not (locate.work_dir() / "results" / name).exists()
