@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Sets everything up (tools/setup.sh) and runs the checks: ruff, mypy, then pytest.
-# Extra arguments go to pytest, e.g. `bash tools/test.sh -m "not slow"` or `-n 0` (no parallel workers).
+# Extra arguments go to pytest, e.g. `bash tools/test.sh -m "not slow"` or `-n 2 --dist loadgroup` (parallel workers).
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # The tests also cover the optional Ray backend, so they install that extra.
@@ -13,10 +13,9 @@ echo "[test] mypy" >&2
 "$vbin/mypy"
 echo "[test] pytest" >&2
 set +e
-# pytest-xdist: one worker per core, at most 4 (the suite's DDS and training tests are CPU-bound); the
-# xdist_group marks keep Ray tests and module fixtures on one worker. Pass `-n 0` to run in one process.
-workers="$(nproc)"; (( workers > 4 )) && workers=4
-"$vbin/python" -m pytest -n "$workers" --dist loadgroup "$@"
+# One process by default. `-n 2 --dist loadgroup` runs pytest-xdist workers (the xdist_group marks keep
+# Ray tests and module fixtures on one worker); docs/architecture.md has its timing and its one flake.
+"$vbin/python" -m pytest "$@"
 rc=$?
 set -e
 if [[ $rc -eq 5 ]]; then
