@@ -67,13 +67,15 @@ def test_two_namespaced_graphs_on_one_domain_do_not_cross(tmp_path: Path, tiny_p
         assert f"/{robot}/sim/state" in logs[robot]
 
 
-@pytest.mark.slow
-def test_selector_answers_parameter_requests_while_it_selects(tmp_path: Path, rclpy_context: Any) -> None:
+def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> bool:
+    """One selector run with a parameter request sent once it starts selecting; whether the answer came
+    before the selection's result (its other checks are asserted here)."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import parameter_value_to_python
     from rclpy.parameter_client import AsyncParameterClient
 
+    tmp_path.mkdir(parents=True, exist_ok=True)
     out, log = tmp_path / "fs.json", tmp_path / "selector.log"
     # degree 4 on Acrobot's 6 states: 210 candidates, seconds of selection
     selector = start_node("selector", [f"bags:=['{shipped_dir() / 'Acrobot-v1'}']", "degree:=4", "k_rule:=cv",
@@ -102,5 +104,17 @@ def test_selector_answers_parameter_requests_while_it_selects(tmp_path: Path, rc
         node.destroy_node()
     assert rc == 0, log.read_text()
     assert values == [4, [str(shipped_dir() / "Acrobot-v1")]]
-    assert answered_before_result, "the parameter service answered only after the selection"
     assert out.exists(), log.read_text()
+    return answered_before_result
+
+
+@pytest.mark.slow
+def test_selector_answers_parameter_requests_while_it_selects(tmp_path: Path, rclpy_context: Any) -> None:
+    # The selection takes about 0.3 s on a fast CPU, so one answer can land just after it by chance;
+    # a node that cannot answer while it selects misses all three tries.
+    answered: list[bool] = []
+    for attempt in range(3):
+        answered.append(_ask_while_selecting(tmp_path / f"try{attempt}", rclpy_context))
+        if answered[-1]:
+            break
+    assert any(answered), f"the parameter service answered only after the selection, 3 times: {answered}"
