@@ -67,9 +67,9 @@ def test_two_namespaced_graphs_on_one_domain_do_not_cross(tmp_path: Path, tiny_p
         assert f"/{robot}/sim/state" in logs[robot]
 
 
-def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> bool:
-    """One selector run with a parameter request sent once it starts selecting; whether the answer came
-    before the selection's result (its other checks are asserted here)."""
+def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> tuple[bool, float]:
+    """One selector run with a parameter request sent once it starts selecting: whether the answer came
+    before the selection's result, and its latency in s (its other checks are asserted here)."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import parameter_value_to_python
@@ -77,8 +77,10 @@ def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> bool:
 
     tmp_path.mkdir(parents=True, exist_ok=True)
     out, log = tmp_path / "fs.json", tmp_path / "selector.log"
-    # degree 4 on Acrobot's 6 states: 210 candidates, seconds of selection
-    selector = start_node("selector", [f"bags:=['{shipped_dir() / 'Acrobot-v1'}']", "degree:=4", "k_rule:=cv",
+    bag = shipped_dir() / "HalfCheetah-v5"
+    # degree 3 on HalfCheetah's 17 states: 1,139 candidates, 4.5 s of selection on this 2-core VM (degree 4
+    # on Acrobot took 0.4 s: too short beside a first service reply's latency on a fast CI machine)
+    selector = start_node("selector", [f"bags:=['{bag}']", "degree:=3", "k_rule:=cv",
                                        f"output_json:={out}"], log)
     node = rclpy.create_node("parameter_probe", context=rclpy_context)
     executor = SingleThreadedExecutor(context=rclpy_context)
@@ -90,8 +92,10 @@ def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> bool:
         while "selecting features" not in log.read_text() and time.monotonic() < deadline:
             assert selector.poll() is None, log.read_text()
             time.sleep(0.05)
+        asked = time.monotonic()
         future = client.get_parameters(["degree", "bags"])
         executor.spin_until_future_complete(future, timeout_sec=10)
+        latency = time.monotonic() - asked
         answered_before_result = not out.exists()
         assert future.done(), log.read_text()
         values = [parameter_value_to_python(v) for v in future.result().values]
@@ -103,18 +107,19 @@ def _ask_while_selecting(tmp_path: Path, rclpy_context: Any) -> bool:
         executor.shutdown()
         node.destroy_node()
     assert rc == 0, log.read_text()
-    assert values == [4, [str(shipped_dir() / "Acrobot-v1")]]
+    assert values == [3, [str(bag)]]
     assert out.exists(), log.read_text()
-    return answered_before_result
+    return answered_before_result, latency
 
 
 @pytest.mark.slow
 def test_selector_answers_parameter_requests_while_it_selects(tmp_path: Path, rclpy_context: Any) -> None:
-    # The selection takes about 0.3 s on a fast CPU, so one answer can land just after it by chance;
+    # The selection takes seconds and a reply about 0.1 s here; a retry absorbs one reply lost in DDS, while
     # a node that cannot answer while it selects misses all three tries.
-    answered: list[bool] = []
+    tries: list[tuple[bool, float]] = []
     for attempt in range(3):
-        answered.append(_ask_while_selecting(tmp_path / f"try{attempt}", rclpy_context))
-        if answered[-1]:
+        tries.append(_ask_while_selecting(tmp_path / f"try{attempt}", rclpy_context))
+        if tries[-1][0]:
             break
-    assert any(answered), f"the parameter service answered only after the selection, 3 times: {answered}"
+    assert any(answered for answered, _ in tries), (
+        f"the parameter service answered only after the selection, 3 times (answered, latency s): {tries}")
