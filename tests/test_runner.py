@@ -15,6 +15,7 @@ from helpers.processes import read_until
 
 BUSY_NODE = Path(__file__).parent / "helpers" / "busy_node.py"
 SAMPLE_PUBLISHER = Path(__file__).parent / "helpers" / "publish_samples.py"
+LINGERING_WORKER_NODE = Path(__file__).parent / "helpers" / "lingering_worker_node.py"
 
 
 def _signal_inside_a_callback(log: Path, signum: int, seconds: float, *options: str) -> int:
@@ -86,3 +87,14 @@ def test_a_sigint_as_the_spin_begins_never_aborts_the_node() -> None:
         output = said + rest
         assert "published" in said, output
         assert child.returncode == 0, f"attempt {attempt}: exit {child.returncode}\n{output}"
+
+
+@pytest.mark.parametrize(("ending", "exit_code"), [("finish", 0), ("error", 2)])
+def test_the_runner_waits_for_the_worker_that_ended_the_job_before_it_destroys_the_node(
+        ending: str, exit_code: int) -> None:
+    done = subprocess.run([sys.executable, str(LINGERING_WORKER_NODE), ending], capture_output=True, text=True,
+                          timeout=60)
+    output = done.stdout + done.stderr
+    assert done.returncode == exit_code, output
+    lines = [line for line in done.stdout.splitlines() if line in ("worker ended", "destroyed")]
+    assert lines == ["worker ended", "destroyed"], output

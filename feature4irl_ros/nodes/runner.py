@@ -43,6 +43,7 @@ class JobNode(Node):
         super().__init__(name)
         self.finished = Future()
         self.executor_kind = "events"
+        self._workers: list[threading.Thread] = []
 
     def finish(self, exit_code: int = 0) -> None:
         """Ends the spin (from a callback or another thread); the first code set wins."""
@@ -66,8 +67,19 @@ class JobNode(Node):
                     self.finished.set_exception(error)
 
         thread = threading.Thread(target=run, name=name, daemon=True)
+        self._workers.append(thread)
         thread.start()
         return thread
+
+    def join_workers(self, timeout_s: float = 30.0) -> None:
+        """Waits for the workers once :attr:`finished` is done.
+
+        Future sets its state before it schedules its done callbacks on the executor, so a worker that
+        ended the job may still be inside ``executor.create_task``: tearing the executor down under it
+        crashed the selector once (SIGSEGV on an error exit).
+        """
+        for thread in self._workers:
+            thread.join(timeout=timeout_s)
 
 
 def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str) -> NoReturn:
@@ -104,6 +116,8 @@ def run_node(make_node: Callable[[], JobNode], args: list[str] | None, name: str
     finally:
         if node is not None:
             node.close()
+            if node.finished.done():
+                node.join_workers()
             node.destroy_node()
         rclpy.try_shutdown()
     if cut_short:  # finalised above; the executor's destructor would abort (module docstring)
