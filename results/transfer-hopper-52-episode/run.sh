@@ -16,3 +16,5 @@ $T --methods bc gail --workers 2
 # 22:47 and was stopped (Ctrl-C) at 49,152 of 1e6 generator steps: about 130 env steps/s a process on this VM.
 # 2026-12-22 (nineteenth session): GAIL ran, seeds 0-2 one at a time (03:24-04:11 UTC, 686-1,035 s a seed):
 #   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 1 2 --budget 1000000 --name transfer-hopper-52-episode --methods gail --workers 1
+# 2026-12-22 (twentieth session): AIRL, seed 0 only (its generator and three 1e6-step retrains, about an hour here):
+#   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 --budget 1000000 --name transfer-hopper-52-episode --methods airl --workers 1
