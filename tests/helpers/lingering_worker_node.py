@@ -28,10 +28,7 @@ class LingeringWorkerNode(JobNode):
 
     def job(self) -> None:
         if self.ending == "error":
-            try:
-                raise InputError("bad input, on purpose")
-            except InputError as error:
-                self.finished.set_exception(error)
+            self.finished.set_exception(InputError("bad input, on purpose"))
         else:
             self.finish(0)
         time.sleep(0.5)
