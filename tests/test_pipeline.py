@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -48,3 +49,36 @@ def test_an_untabled_mujoco_id_trains_its_own_expert_and_says_so(tmp_path: Path)
     assert "[train-expert InvertedDoublePendulum-v5] started: 0/300 steps" in done.stderr
     assert "[train-expert InvertedDoublePendulum-v5] finished: 300/300 steps" in done.stderr
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["env_id"] == "InvertedDoublePendulum-v5"
+
+
+@pytest.mark.slow
+def test_sigterm_stops_the_pipeline_and_its_nodes_and_keeps_the_finished_epochs(tmp_path: Path) -> None:
+    """``kill <pid>`` of the pipeline (not its group): it stops its nodes as Ctrl-C would, none is orphaned."""
+    import signal
+    import time
+
+    from tests.helpers.processes import children_of, command_line, is_alive
+
+    cli = Path(sys.executable).parent / "feature4irl"
+    out, log = tmp_path / "run", tmp_path / "pipeline.log"
+    with open(log, "wb") as sink:
+        process = subprocess.Popen([str(cli), "pipeline", "--env", "CartPole-v1", "--episodes", "10", "--epochs",
+                                    "200", "--timesteps-per-epoch", "512", "--out", str(out)],
+                                   stdout=sink, stderr=subprocess.STDOUT, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and process.poll() is None and not list(out.glob("irl/epoch_*")):
+            time.sleep(0.5)
+        assert list(out.glob("irl/epoch_*")) and process.poll() is None, log.read_text()[-3000:]
+        nodes = [pid for pid in children_of(process.pid) if "--ros-args" in command_line(pid)]
+        assert any("/irl " in command_line(pid) for pid in nodes), [command_line(pid) for pid in nodes]
+        process.send_signal(signal.SIGTERM)
+        code = process.wait(timeout=90)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    text = log.read_text()
+    assert code == 143, text[-3000:]
+    assert not [command_line(pid) for pid in nodes if is_alive(pid)], "nodes outlived the stopped pipeline"
+    assert list(out.glob("irl/epoch_*")), text[-3000:]  # finished epochs are kept for a rerun to resume

@@ -1,4 +1,4 @@
-"""Expert training keeps its work: periodic checkpoints, and the policy so far on Ctrl-C."""
+"""Expert training keeps its work: periodic checkpoints, and the policy so far on Ctrl-C or SIGTERM."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from feature4irl_ros.core.experts import ExpertPolicy, sha256_of, train_expert
 from tests.helpers.processes import default_sigint, stop
@@ -36,7 +37,9 @@ def test_checkpoints_are_loadable_policies_and_do_not_change_the_trained_weights
     assert not np.allclose(first.obs_rms.mean, with_checkpoints.obs_rms.mean)
 
 
-def test_ctrl_c_saves_the_policy_so_far_and_exits_130(tmp_path: Path) -> None:
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_saves_the_policy_so_far_and_exits_128_plus_the_signal(tmp_path: Path, signum: int,
+                                                                                  code: int) -> None:
     log = tmp_path / "stderr.txt"
     command = [FEATURE4IRL, "train-expert", "--env", "CartPole-v1", "--timesteps", "10000000", "--no-progress",
                "--out", str(tmp_path / "out"), "--checkpoint-dir", str(tmp_path / "ckpt"), "--checkpoint-every", "0"]
@@ -48,13 +51,13 @@ def test_ctrl_c_saves_the_policy_so_far_and_exits_130(tmp_path: Path) -> None:
             time.sleep(0.2)
         assert "started:" in log.read_text(), log.read_text()
         time.sleep(2)  # some training
-        code = stop(process, signal.SIGINT, timeout=60)
+        exited = stop(process, signum, timeout=60)
     finally:
         if process.poll() is None:
             process.kill()
             process.wait()
     text = log.read_text()
-    assert code == 130, text
+    assert exited == code, text
     saved = list((tmp_path / "ckpt").glob("interrupted-*"))
     assert len(saved) == 1, text
     steps = int(saved[0].name.split("-")[1])

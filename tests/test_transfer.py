@@ -7,6 +7,7 @@ import argparse
 import json
 import multiprocessing
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -215,13 +216,15 @@ def test_the_study_runs_on_both_nodes_of_a_two_node_ray_cluster(tmp_path: Path) 
 
 
 @pytest.mark.slow
-def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_path: Path) -> None:
-    import signal
-
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_or_sigterm_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_path: Path, signum: int,
+                                                                                     code: int) -> None:
+    # SIGTERM (kill, a service manager) takes Ctrl-C's path: without it the command dies at once and its
+    # pool workers train on as orphans
     out = tmp_path / "study"
     argv = [str(Path(sys.executable).parent / "feature4irl"), "transfer", "--env", "CartPole-v1", "--perturb",
             "length=0.75", "--seeds", "0", "1", "--budget", "50000", "--workers", "2", "--out", str(out)]
-    # SIGINT to the command only (not its process group): it must stop its own workers
+    # the signal to the command only (not its process group): it must stop its own workers
     process = subprocess.Popen([*argv, "--methods", "random", "expert", "ceiling"], stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=default_sigint)
     try:
@@ -235,19 +238,19 @@ def test_ctrl_c_keeps_finished_cells_stops_the_workers_and_a_rerun_resumes(tmp_p
         workers = [pid for pid in children if pid not in trackers]
         assert workers and process.poll() is None, "the study finished before it could be interrupted"
         interrupted = time.monotonic()
-        process.send_signal(signal.SIGINT)
+        process.send_signal(signum)
         try:
             output = process.communicate(timeout=60)[0].decode()
         except subprocess.TimeoutExpired:
             process.send_signal(signal.SIGUSR1)  # the command prints every thread's stack (cli.main)
             time.sleep(3)
             os.killpg(process.pid, signal.SIGKILL)
-            pytest.fail("the study did not exit within 60 s of SIGINT; its output and stacks:\n"
+            pytest.fail(f"the study did not exit within 60 s of signal {signum}; its output and stacks:\n"
                         + process.communicate()[0].decode()[-8000:])
         # promptly, not after the running ceiling cells (the kept cells below show none finished); 30 s
         # leaves room for the report and the teardown on a loaded machine (15.04 s seen at load ~3)
         assert time.monotonic() - interrupted < 30, output
-        assert process.returncode == 130 and "interrupted:" in output and "rerun to resume" in output
+        assert process.returncode == code and "interrupted:" in output and "rerun to resume" in output
         assert not [pid for pid in workers if is_alive(pid)], "workers outlived the interrupted study"
         deadline = time.monotonic() + 10
         while time.monotonic() < deadline and any(is_alive(pid) for pid in trackers):

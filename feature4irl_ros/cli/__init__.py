@@ -16,6 +16,7 @@ import signal
 import sys
 from collections.abc import Sequence
 
+from feature4irl_ros.cli.stopping import exit_code, stop_on_sigterm
 from feature4irl_ros.errors import InputError
 
 COMMAND_MODULES: tuple[str, ...] = (
@@ -39,18 +40,20 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``feature4irl`` console script; returns the exit status.
 
-    ``kill -USR1 <pid>`` prints every thread's Python stack to stderr (a grid or study runs for hours).
+    ``kill -USR1 <pid>`` prints every thread's Python stack to stderr (a grid or study runs for hours);
+    ``kill <pid>`` (SIGTERM) stops it as Ctrl-C does and exits 143.
     """
     args = build_parser().parse_args(argv)
     if sys.__stderr__ is not None:  # the process's own stderr (pytest's capsys swaps sys.stderr for one without a fd)
         with contextlib.suppress(ValueError, io.UnsupportedOperation):
             faulthandler.register(signal.SIGUSR1, file=sys.__stderr__, all_threads=True)
     try:
-        return int(args.func(args) or 0)
+        with stop_on_sigterm():
+            return int(args.func(args) or 0)
     except InputError as error:  # bad input; the message names the thing and the fix (other errors are bugs)
         print(f"feature4irl {args.command}: error: {error}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as stop:
+        return exit_code(stop)
 
 

@@ -21,6 +21,7 @@ from feature4irl_ros import locate
 from feature4irl_ros.cli.backend import Job, check_backend, run_jobs
 from feature4irl_ros.cli.experiments import CellFeatures
 from feature4irl_ros.cli.key_values import overrides_label
+from feature4irl_ros.cli.stopping import exit_code
 from feature4irl_ros.cli.transfer_cells import (
     METHODS,
     PEERS,
@@ -225,11 +226,11 @@ def _run(args: argparse.Namespace) -> int:
             (cells_dir / f"{key}.json").write_text(_dumps(result))
             results[key] = result
             print(_progress(result), flush=True)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as stop:
         write(complete=False)
         print(f"[transfer] interrupted: {len(results)} finished cells kept in {cells_dir}; rerun to resume",
               file=sys.stderr, flush=True)
-        return 130
+        return exit_code(stop)
     write(complete=True)
     print((out / "table.md").read_text())
     return 0
