@@ -36,7 +36,11 @@ def test_unsupported_architecture_is_refused(tmp_path: Path) -> None:
 def test_rerun_is_a_no_op() -> None:
     result = subprocess.run(["bash", str(SETUP)], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
-    assert "installing" not in result.stderr and "building" not in result.stderr, result.stderr
+    # run on its own (not through tools/test.sh, which sets up first) on a venv older than the
+    # requirements, this call updates the venv for real, and the failure says so
+    assert "installing" not in result.stderr and "building" not in result.stderr, (
+        "tools/setup.sh had work to do, so the venv was not up to date before this test (run the tests with "
+        "`bash tools/test.sh`, which sets up first; a rerun now should pass):\n" + result.stderr)
     assert "ready:" in result.stderr
 
 
