@@ -1,0 +1,102 @@
+"""Which behaviour a learned reward pays most for, in the discount a fresh learner uses.
+
+A retrained learner maximises the learned reward's discounted return. If a random policy or one that
+always takes the same action earns more of it than the expert does, the learner has no pull towards
+the expert's behaviour, however long it trains. For each irl cell of a transfer study (the reward
+learned on the nominal demonstrations) this prints, per policy, the mean discounted learned return
+(γ of the task table's learner) and the mean true return, over the same reset seeds, nominal env.
+
+    .venv/bin/python benchmarks/reward_probe.py --env Acrobot-v1 --seeds 0 1 2 3 4
+
+Policies: ``expert`` (the shipped expert, deterministic), ``random`` (uniform actions, seed 0) and,
+for a discrete action space, ``constant<a>`` for every action a (for a Box one, ``centre``: the
+middle of the box every step).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+from bench_selection import emit  # the companion benchmark's name=value printer (same folder)
+from numpy.typing import NDArray
+
+from feature4irl_ros.core.demos import Demonstrations
+from feature4irl_ros.core.evaluation import collect_episodes, eval_seeds, random_policy
+from feature4irl_ros.core.experts import shipped_expert
+from feature4irl_ros.core.learners import LearnerConfig
+from feature4irl_ros.core.reward_wrapper import learned_reward
+from feature4irl_ros.core.tasks import make_condition_env
+from feature4irl_ros.core.transfer import LearnedReward
+
+Policy = Callable[[NDArray[np.float64]], NDArray[np.generic]]
+
+
+def _always(action: NDArray[np.generic] | np.generic) -> Policy:
+    """A policy that takes ``action`` in every state of the batch."""
+    return lambda obs: np.repeat(np.asarray(action)[None], len(obs), axis=0)
+
+
+def constant_policies(env_id: str) -> dict[str, Policy]:
+    """One policy per discrete action (``constant<a>``), or the Box's centre (``centre``)."""
+    env = make_condition_env(env_id)
+    space = env.action_space
+    env.close()
+    if isinstance(space, gym.spaces.Discrete):
+        return {f"constant{a}": _always(np.int64(a)) for a in range(int(space.start), int(space.start) + int(space.n))}
+    if isinstance(space, gym.spaces.Box):
+        return {"centre": _always(((space.low + space.high) / 2).astype(space.dtype))}
+    raise SystemExit(f"{env_id} has action space {space}: only Discrete and Box are probed")
+
+
+def discounted_learned_returns(reward: LearnedReward, demos: Demonstrations, gamma: float) -> NDArray[np.float64]:
+    """``(episodes,)`` Σ_t γ^t r(s_{t+1}, a_t), the reward as the learner's env pays it (no normalisation)."""
+    features = reward.feature_function()
+    returns = []
+    for episode in demos:
+        actions = episode.actions if reward.action_dim else None
+        rewards = learned_reward(features, reward.weights(), episode.states[1:], actions=actions, normalize=False)
+        returns.append(float(np.sum(rewards * gamma ** np.arange(len(rewards)))))
+    return np.array(returns)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--env", required=True, help="gymnasium id of a transfer study's task")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="irl cells' seeds")
+    parser.add_argument("--cells", type=Path, default=Path("results/transfer/cells"),
+                        help="the study's cells folder (default: results/transfer/cells)")
+    parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (the held-out test seeds)")
+    args = parser.parse_args()
+
+    env_id, tag = args.env, args.env.split("-")[0].lower()
+    gamma = LearnerConfig.from_task(env_id).gamma
+    expert = shipped_expert(env_id)
+    policies: dict[str, Policy] = {"expert": lambda obs: expert.act(obs, deterministic=True),
+                                   "random": random_policy(env_id, 0), **constant_policies(env_id)}
+    seeds = eval_seeds(args.episodes)
+    rollouts = {name: collect_episodes(policy, env_id, seeds) for name, policy in policies.items()}
+    emit(f"{tag}_gamma", gamma)
+    for name, demos in rollouts.items():
+        emit(f"{tag}_{name}_true_return", round(float(np.mean(demos.true_returns())), 2))
+        emit(f"{tag}_{name}_mean_length", round(float(np.mean(demos.lengths)), 1))
+    for seed in args.seeds:
+        path = args.cells / f"{env_id}-irl-seed{seed}.json"
+        if not path.exists():
+            raise SystemExit(f"no irl cell {path}: run the transfer study for seed {seed} first, or pass --cells")
+        reward = LearnedReward.from_dict(json.loads(path.read_text())["irl"]["reward"])
+        emit(f"{tag}_seed{seed}_weights", " ".join(f"{name}={w:+.4g}" for name, w in
+                                                  zip(reward.feature_function().names, reward.weights(), strict=True)))
+        learned = {name: float(np.mean(discounted_learned_returns(reward, demos, gamma)))
+                   for name, demos in rollouts.items()}
+        for name, value in learned.items():
+            emit(f"{tag}_seed{seed}_{name}_discounted_learned_return", round(value, 3))
+        emit(f"{tag}_seed{seed}_best_policy_under_learned_reward", max(learned, key=lambda n: learned[n]))
+
+
+if __name__ == "__main__":
+    main()
