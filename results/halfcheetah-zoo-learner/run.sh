@@ -11,3 +11,5 @@ exec nice -n 5 .venv/bin/feature4irl experiments --tasks HalfCheetah-v5 --method
     max_grad_norm=0.8 vf_coef=0.58096 'policy_kwargs={"log_std_init":-2,"ortho_init":false,"activation_fn":"relu"}'
 # 2026-12-22 (twenty-first session): seed 2's proposed cell alone (08:59-10:40 UTC, beside an AIRL run), the
 # command above with --methods proposed --seeds 2 --workers 1. Its linear cell was stopped at epoch 2 (not run).
+# 2026-12-22 (twenty-second session): seed 2's linear cell (--methods linear --seeds 2 --workers 1, 11:20-12:43 UTC),
+# resumed from its two checkpointed epochs.
