@@ -63,7 +63,8 @@ def test_sigterm_stops_the_pipeline_and_its_nodes_and_keeps_the_finished_epochs(
     out, log = tmp_path / "run", tmp_path / "pipeline.log"
     with open(log, "wb") as sink:
         process = subprocess.Popen([str(cli), "pipeline", "--env", "CartPole-v1", "--episodes", "10", "--epochs",
-                                    "200", "--timesteps-per-epoch", "512", "--out", str(out)],
+                                    "200", "--timesteps-per-epoch", "512", "--stop-rel-gap", "0", "--max-irl-s", "0",
+                                    "--out", str(out)],
                                    stdout=sink, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         deadline = time.monotonic() + 300
