@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
+
+from tests.helpers.processes import children_of, command_line, is_alive
 
 
 def _pipeline(out: Path, *extra: str) -> subprocess.CompletedProcess[str]:
@@ -54,11 +58,6 @@ def test_an_untabled_mujoco_id_trains_its_own_expert_and_says_so(tmp_path: Path)
 @pytest.mark.slow
 def test_sigterm_stops_the_pipeline_and_its_nodes_and_keeps_the_finished_epochs(tmp_path: Path) -> None:
     """``kill <pid>`` of the pipeline (not its group): it stops its nodes as Ctrl-C would, none is orphaned."""
-    import signal
-    import time
-
-    from tests.helpers.processes import children_of, command_line, is_alive
-
     cli = Path(sys.executable).parent / "feature4irl"
     out, log = tmp_path / "run", tmp_path / "pipeline.log"
     with open(log, "wb") as sink:
