@@ -8,9 +8,11 @@ learned on the nominal demonstrations) this prints, per policy, the mean discoun
 
     .venv/bin/python benchmarks/reward_probe.py --env Acrobot-v1 --seeds 0 1 2 3 4
 
-Policies: ``expert`` (the shipped expert, deterministic), ``random`` (uniform actions, seed 0) and,
-for a discrete action space, ``constant<a>`` for every action a (for a Box one, ``centre``: the
-middle of the box every step).
+Policies: ``expert`` (the shipped expert, deterministic), ``random`` (uniform actions, seed 0),
+``mixed<ε>`` for each ``--mix`` ε (each step a random action with probability ε, else the expert's:
+behaviours between the two, e.g. an arm that swings but reaches the goal later or never) and, for a
+discrete action space, ``constant<a>`` for every action a (for a Box one, ``centre``: the middle of
+the box every step).
 """
 
 from __future__ import annotations
@@ -53,6 +55,20 @@ def constant_policies(env_id: str) -> dict[str, Policy]:
     raise SystemExit(f"{env_id} has action space {space}: only Discrete and Box are probed")
 
 
+def mixed_policy(expert: Policy, random: Policy, epsilon: float, seed: int) -> Policy:
+    """Per state of the batch: ``random``'s action with probability ``epsilon``, else ``expert``'s."""
+    if not 0.0 <= epsilon <= 1.0:
+        raise SystemExit(f"--mix {epsilon}: each ε is a probability, between 0 and 1")
+    rng = np.random.default_rng(seed)
+
+    def act(obs: NDArray[np.float64]) -> NDArray[np.generic]:
+        chosen, noise = np.asarray(expert(obs)), np.asarray(random(obs))
+        pick = rng.random(len(obs)) < epsilon
+        return np.where(pick.reshape(-1, *([1] * (chosen.ndim - 1))), noise, chosen)
+
+    return act
+
+
 def discounted_learned_returns(reward: LearnedReward, demos: Demonstrations, gamma: float) -> NDArray[np.float64]:
     """``(episodes,)`` Σ_t γ^t r(s_{t+1}, a_t), the reward as the learner's env pays it (no normalisation)."""
     features = reward.feature_function()
@@ -71,13 +87,22 @@ def main() -> None:
     parser.add_argument("--cells", type=Path, default=Path("results/transfer/cells"),
                         help="the study's cells folder (default: results/transfer/cells)")
     parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (the held-out test seeds)")
+    parser.add_argument("--mix", type=float, nargs="*", default=[0.25, 0.5, 0.75],
+                        help="ε of the mixed expert/random policies (default 0.25 0.5 0.75; none: omit them)")
     args = parser.parse_args()
 
     env_id, tag = args.env, args.env.split("-")[0].lower()
     gamma = LearnerConfig.from_task(env_id).gamma
     expert = shipped_expert(env_id)
-    policies: dict[str, Policy] = {"expert": lambda obs: expert.act(obs, deterministic=True),
-                                   "random": random_policy(env_id, 0), **constant_policies(env_id)}
+    def expert_policy(obs: NDArray[np.float64]) -> NDArray[np.generic]:
+        return expert.act(obs, deterministic=True)
+
+    policies: dict[str, Policy] = {"expert": expert_policy, "random": random_policy(env_id, 0)}
+    mixed = [f"mixed{epsilon:g}" for epsilon in args.mix]
+    for i, (name, epsilon) in enumerate(zip(mixed, args.mix, strict=True)):
+        # every generator from seed 0: the random policy's 0, mixed ε_i's random actions and coin 1 + i
+        policies[name] = mixed_policy(expert_policy, random_policy(env_id, 1 + i), epsilon, seed=1 + i)
+    policies.update(constant_policies(env_id))
     seeds = eval_seeds(args.episodes)
     rollouts = {name: collect_episodes(policy, env_id, seeds) for name, policy in policies.items()}
     emit(f"{tag}_gamma", gamma)
@@ -96,6 +121,11 @@ def main() -> None:
         for name, value in learned.items():
             emit(f"{tag}_seed{seed}_{name}_discounted_learned_return", round(value, 3))
         emit(f"{tag}_seed{seed}_best_policy_under_learned_reward", max(learned, key=lambda n: learned[n]))
+        # how much a partly competent policy is paid above the best policy without the expert in it: near
+        # zero or below, a learner that starts at random gets little or no pull towards the expert
+        best_baseline = max(value for name, value in learned.items() if name not in mixed and name != "expert")
+        for name in mixed:
+            emit(f"{tag}_seed{seed}_{name}_margin_over_best_baseline", round(learned[name] - best_baseline, 3))
 
 
 if __name__ == "__main__":
