@@ -16,6 +16,7 @@ import shutil
 import tempfile
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from rosbags.rosbag2 import Reader
@@ -27,6 +28,10 @@ from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.msgs.codec import decode_columns
 from feature4irl_ros.msgs.typestore import type_name, typestore
 
+if TYPE_CHECKING:
+    from feature4irl_ros.core.evaluation import Policy
+    from feature4irl_ros.core.experts import ExpertPolicy
+
 ENV_ID = "CartPole-v1"
 
 
@@ -37,6 +42,7 @@ def demonstrations(source: str, steps: int, seed: int) -> tuple[Demonstrations, 
     from feature4irl_ros.core.experts import cached_expert, expert_cache_dir, rollout_demonstrations
 
     have_expert = (expert_cache_dir() / f"{ENV_ID}-seed{seed}" / "policy.zip").is_file()
+    policy: ExpertPolicy | Policy
     if source == "expert" or (source == "auto" and have_expert):
         policy = cached_expert(ENV_ID, seed=seed)
         label = "expert"

@@ -49,11 +49,15 @@ def hand_reward(env_id: str, text: str) -> tuple[str, LearnedReward]:
     label, _, terms = text.partition(":")
     if not label or not terms:
         raise SystemExit(f"--reward {text!r}: write LABEL:TERM=W,... e.g. quad:s8^2=-1,a0^2=-0.1")
-    state, actions = {}, {}
+    state: dict[str, float] = {}
+    actions: dict[int, float] = {}
     for term in terms.split(","):
         name, _, weight = term.partition("=")
         match = ACTION_SQUARE.fullmatch(name.strip())
-        (actions if match else state)[int(match.group(1)) if match else name.strip()] = float(weight)
+        if match:
+            actions[int(match.group(1))] = float(weight)
+        else:
+            state[name.strip()] = float(weight)
     if sorted(actions) != list(range(len(actions))):
         raise SystemExit(f"--reward {text!r}: give a0^2 .. aN^2 all or none (got {sorted(actions)})")
     names = task_settings(env_id).get("state_names", [])  # readable names where the task table has them
@@ -87,8 +91,8 @@ def main() -> None:
     runs: list[tuple[str, int, LearnedReward | None]] = [] if args.skip_true else [
         ("true", seed, None) for seed in args.seeds]
     for text in args.reward:
-        label, reward = hand_reward(args.env, text)
-        runs += [(label, seed, reward) for seed in args.seeds]
+        label, hand = hand_reward(args.env, text)
+        runs += [(label, seed, hand) for seed in args.seeds]
     for path in args.cell:
         cell = json.loads(path.read_text())
         runs.append((f"cell_{cell['method']}", int(cell["seed"]), LearnedReward.from_dict(cell["reward"])))

@@ -71,7 +71,7 @@ def acrobot_random(seed: int) -> Demonstrations:
     rng = np.random.default_rng(seed)
 
     def policy(obs: np.ndarray) -> np.ndarray:
-        return rng.integers(0, 3, size=obs.shape[0])
+        return np.asarray(rng.integers(0, 3, size=obs.shape[0]))
 
     return rollout_demonstrations(policy, "Acrobot-v1", n_episodes=100, seed=seed)
 

@@ -11,6 +11,8 @@ echo "[test] ruff" >&2
 "$vbin/ruff" check feature4irl_ros tests benchmarks examples
 echo "[test] mypy" >&2
 "$vbin/mypy"
+# the scripts too (their own top-level modules, so a second run; the pyproject settings still apply)
+"$vbin/mypy" benchmarks examples
 echo "[test] pytest" >&2
 set +e
 # One process by default. `-n 2 --dist loadgroup` runs pytest-xdist workers (the xdist_group marks keep
