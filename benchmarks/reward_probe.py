@@ -12,7 +12,8 @@ Policies: ``expert`` (the shipped expert, deterministic), ``random`` (uniform ac
 ``mixed<ε>`` for each ``--mix`` ε (each step a random action with probability ε, else the expert's:
 behaviours between the two, e.g. an arm that swings but reaches the goal later or never) and, for a
 discrete action space, ``constant<a>`` for every action a (for a Box one, ``centre``: the middle of
-the box every step).
+the box every step). ``margin_over_best_baseline``: a mixed policy's learned return minus the best of
+random and constant; ``--epochs`` also prints it for the reward each IRL epoch trained on.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 
 import gymnasium as gym
@@ -86,7 +88,11 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="irl cells' seeds")
     parser.add_argument("--cells", type=Path, default=Path("results/transfer/cells"),
                         help="the study's cells folder (default: results/transfer/cells)")
-    parser.add_argument("--episodes", type=int, default=10, help="episodes per policy (the held-out test seeds)")
+    parser.add_argument("--episodes", type=int, default=50,
+                        help="episodes per policy, on the held-out test seeds 1000000+i (default 50: with 10 "
+                             "the mixed policies' margins moved by up to 4 between draws)")
+    parser.add_argument("--epochs", action="store_true",
+                        help="also the margins of every IRL epoch's reward, from the run folders beside --cells")
     parser.add_argument("--mix", type=float, nargs="*", default=[0.25, 0.5, 0.75],
                         help="ε of the mixed expert/random policies (default 0.25 0.5 0.75; none: omit them)")
     args = parser.parse_args()
@@ -99,9 +105,11 @@ def main() -> None:
 
     policies: dict[str, Policy] = {"expert": expert_policy, "random": random_policy(env_id, 0)}
     mixed = [f"mixed{epsilon:g}" for epsilon in args.mix]
-    for i, (name, epsilon) in enumerate(zip(mixed, args.mix, strict=True)):
-        # every generator from seed 0: the random policy's 0, mixed ε_i's random actions and coin 1 + i
-        policies[name] = mixed_policy(expert_policy, random_policy(env_id, 1 + i), epsilon, seed=1 + i)
+    for name, epsilon in zip(mixed, args.mix, strict=True):
+        # fixed generators: the random policy's seed 0; mixed ε's random actions and coin 1 + round(1000 ε),
+        # so an ε draws the same episodes whichever others are asked for
+        mix_seed = 1 + round(1000 * epsilon)
+        policies[name] = mixed_policy(expert_policy, random_policy(env_id, mix_seed), epsilon, seed=mix_seed)
     policies.update(constant_policies(env_id))
     seeds = eval_seeds(args.episodes)
     rollouts = {name: collect_episodes(policy, env_id, seeds) for name, policy in policies.items()}
@@ -116,17 +124,47 @@ def main() -> None:
         reward = LearnedReward.from_dict(json.loads(path.read_text())["irl"]["reward"])
         emit(f"{tag}_seed{seed}_weights", " ".join(f"{name}={w:+.4g}" for name, w in
                                                   zip(reward.feature_function().names, reward.weights(), strict=True)))
-        learned = {name: float(np.mean(discounted_learned_returns(reward, demos, gamma)))
-                   for name, demos in rollouts.items()}
+        learned = learned_returns(reward, rollouts, gamma)
         for name, value in learned.items():
             emit(f"{tag}_seed{seed}_{name}_discounted_learned_return", round(value, 3))
         emit(f"{tag}_seed{seed}_best_policy_under_learned_reward", max(learned, key=lambda n: learned[n]))
-        # how much a partly competent policy is paid above the best policy without the expert in it: near
-        # zero or below, a learner that starts at random gets little or no pull towards the expert
-        best_baseline = max(value for name, value in learned.items() if name not in mixed and name != "expert")
-        for name in mixed:
-            emit(f"{tag}_seed{seed}_{name}_margin_over_best_baseline", round(learned[name] - best_baseline, 3))
+        for name, value in margins(learned, mixed).items():
+            emit(f"{tag}_seed{seed}_{name}_margin_over_best_baseline", round(value, 3))
+        if args.epochs:
+            run_dir = args.cells.parent / "runs" / f"{env_id}-proposed-seed{seed}"
+            per_epoch = epoch_rewards(reward, run_dir)
+            if not per_epoch:
+                emit(f"{tag}_seed{seed}_epochs", f"none, no IRL run folder {run_dir}: rerun its irl cell")
+            for epoch, epoch_reward in per_epoch:
+                epoch_learned = learned_returns(epoch_reward, rollouts, gamma)
+                for name, value in margins(epoch_learned, mixed).items():
+                    emit(f"{tag}_seed{seed}_epoch{epoch}_{name}_margin_over_best_baseline", round(value, 3))
 
+
+def learned_returns(reward: LearnedReward, rollouts: dict[str, Demonstrations], gamma: float) -> dict[str, float]:
+    """Per policy, the mean discounted learned return of its episodes."""
+    return {name: float(np.mean(discounted_learned_returns(reward, demos, gamma))) for name, demos in rollouts.items()}
+
+
+def margins(learned: dict[str, float], mixed: list[str]) -> dict[str, float]:
+    """Per mixed policy, its learned return minus the best of the policies without the expert in them.
+
+    Near zero or below, a learner that starts from random actions gets little or no pull towards the expert.
+    """
+    best_baseline = max(value for name, value in learned.items() if name not in mixed and name != "expert")
+    return {name: learned[name] - best_baseline for name in mixed}
+
+
+def epoch_rewards(final: LearnedReward, run_dir: Path) -> list[tuple[int, LearnedReward]]:
+    """``(epoch, reward)`` for every epoch of an IRL run folder: the reward that epoch's learner trained on
+    (θ before the epoch's update, with its scale), from the history in the latest epoch's ``state.json``;
+    ``[]`` where the folder is missing (the study keeps it beside its cells, git does not)."""
+    latest = run_dir / "latest"
+    if not latest.is_file():
+        return []
+    history = json.loads((run_dir / latest.read_text().strip() / "state.json").read_text())["history"]
+    return [(int(h["epoch"]), replace(final, theta=tuple(h["theta_before"]), scale=float(h["reward_scale"])))
+            for h in history]
 
 if __name__ == "__main__":
     main()
