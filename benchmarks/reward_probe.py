@@ -6,7 +6,7 @@ the expert's behaviour, however long it trains. For each irl cell of a transfer 
 learned on the nominal demonstrations) this prints, per policy, the mean discounted learned return
 (γ of the task table's learner) and the mean true return, over the same reset seeds, nominal env.
 
-    .venv/bin/python benchmarks/reward_probe.py --env Acrobot-v1 --seeds 0 1 2 3 4
+    .venv/bin/python benchmarks/reward_probe.py --env Acrobot-v1 --seeds 0 1 2 3 4 --epochs
 
 Policies: ``expert`` (the shipped expert, deterministic), ``random`` (uniform actions, seed 0),
 ``mixed<ε>`` for each ``--mix`` ε (each step a random action with probability ε, else the expert's:
@@ -100,6 +100,7 @@ def main() -> None:
     env_id, tag = args.env, args.env.split("-")[0].lower()
     gamma = LearnerConfig.from_task(env_id).gamma
     expert = shipped_expert(env_id)
+
     def expert_policy(obs: NDArray[np.float64]) -> NDArray[np.generic]:
         return expert.act(obs, deterministic=True)
 
@@ -165,6 +166,7 @@ def epoch_rewards(final: LearnedReward, run_dir: Path) -> list[tuple[int, Learne
     history = json.loads((run_dir / latest.read_text().strip() / "state.json").read_text())["history"]
     return [(int(h["epoch"]), replace(final, theta=tuple(h["theta_before"]), scale=float(h["reward_scale"])))
             for h in history]
+
 
 if __name__ == "__main__":
     main()
