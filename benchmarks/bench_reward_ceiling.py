@@ -1,8 +1,8 @@
 """What a fixed reward trains: the true reward beside learned and hand-written ones, the same learner and budget.
 
 Each reward gets a fresh learner (``core.transfer.retrain``: the task table's ``irl`` learner, ``--steps``
-env steps, nominal env), evaluated deterministically with the true reward on the 10 held-out test seeds,
-and scored ``(return - random) / (expert - random)`` with the grid's references
+env steps, nominal env unless ``--perturb``), evaluated deterministically with the true reward on the 10
+held-out test seeds, and scored ``(return - random) / (expert - random)`` with the grid's references
 (``experiments.reference_returns``). Rewards:
 
 - ``true``: the env's own reward (the ceiling of ``feature4irl transfer``);
