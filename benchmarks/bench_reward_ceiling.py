@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 from bench_selection import emit  # the benchmarks' name=value printer (same folder)
-from reward_probe import epoch_rewards  # a run folder's per-epoch rewards (same folder)
+from reward_probe import epoch_rewards, irl_run_folder  # an IRL run folder and its per-epoch rewards
 
 from feature4irl_ros.cli.experiments import reference_returns
 from feature4irl_ros.cli.key_values import learner_config_overrides
@@ -131,13 +131,14 @@ def main() -> None:
         if not path_text or not (epoch_text.isdigit() or epoch_text == "mean"):
             raise SystemExit(f"--cell-epoch {text!r}: write PATH:K or PATH:mean, e.g. cells/x-irl-seed2.json:3")
         cell = json.loads(Path(path_text).read_text())
-        run_dir = Path(path_text).parent.parent / "runs" / f"{cell['env_id']}-proposed-seed{cell['seed']}"
-        per_epoch = dict(epoch_rewards(cell_reward(cell), run_dir))
+        returned = cell_reward(cell)
+        run_dir = irl_run_folder(Path(path_text), cell)
+        per_epoch = dict(epoch_rewards(returned, run_dir))
         if not per_epoch or (epoch_text != "mean" and int(epoch_text) not in per_epoch):
             raise SystemExit(f"--cell-epoch {text!r}: {run_dir} holds epochs {sorted(per_epoch) or 'none'}")
         if epoch_text == "mean":
             weights = np.mean([reward.weights() for reward in per_epoch.values()], axis=0)
-            chosen = replace(cell_reward(cell), theta=tuple(weights.tolist()), scale=1.0)
+            chosen = replace(returned, theta=tuple(weights.tolist()), scale=1.0)
         else:
             chosen = per_epoch[int(epoch_text)]
         runs.append((f"cell_{cell['method']}_epoch{epoch_text}", int(cell["seed"]), chosen))

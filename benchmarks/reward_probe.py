@@ -23,12 +23,14 @@ import json
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from bench_selection import emit  # the companion benchmark's name=value printer (same folder)
 from numpy.typing import NDArray
 
+from feature4irl_ros.cli.transfer_cells import Cell
 from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.evaluation import collect_episodes, eval_seeds, random_policy
 from feature4irl_ros.core.experts import shipped_expert
@@ -122,7 +124,8 @@ def main() -> None:
         path = args.cells / f"{env_id}-irl-seed{seed}.json"
         if not path.exists():
             raise SystemExit(f"no irl cell {path}: run the transfer study for seed {seed} first, or pass --cells")
-        reward = LearnedReward.from_dict(json.loads(path.read_text())["irl"]["reward"])
+        cell = json.loads(path.read_text())
+        reward = LearnedReward.from_dict(cell["irl"]["reward"])
         emit(f"{tag}_seed{seed}_weights", " ".join(f"{name}={w:+.4g}" for name, w in
                                                   zip(reward.feature_function().names, reward.weights(), strict=True)))
         learned = learned_returns(reward, rollouts, gamma)
@@ -132,7 +135,7 @@ def main() -> None:
         for name, value in margins(learned, mixed).items():
             emit(f"{tag}_seed{seed}_{name}_margin_over_best_baseline", round(value, 3))
         if args.epochs:
-            run_dir = args.cells.parent / "runs" / f"{env_id}-proposed-seed{seed}"
+            run_dir = irl_run_folder(path, cell)
             per_epoch = epoch_rewards(reward, run_dir)
             if not per_epoch:
                 emit(f"{tag}_seed{seed}_epochs", f"none, no IRL run folder {run_dir}: rerun its irl cell")
@@ -154,6 +157,12 @@ def margins(learned: dict[str, float], mixed: list[str]) -> dict[str, float]:
     """
     best_baseline = max(value for name, value in learned.items() if name not in mixed and name != "expert")
     return {name: learned[name] - best_baseline for name in mixed}
+
+
+def irl_run_folder(cell_path: Path, cell: dict[str, Any]) -> Path:
+    """The IRL run folder of a transfer study's irl cell: ``runs/<name>`` beside its ``cells/``, named as the
+    study names it (``Cell.irl_spec``)."""
+    return cell_path.parent.parent / "runs" / Cell.from_dict(cell["cell"]).irl_spec().name
 
 
 def epoch_rewards(final: LearnedReward, run_dir: Path) -> list[tuple[int, LearnedReward]]:
