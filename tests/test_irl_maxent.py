@@ -16,7 +16,14 @@ from feature4irl_ros.core.demos import Demonstrations
 from feature4irl_ros.core.evaluation import collect_episodes
 from feature4irl_ros.core.feature_set import FeatureSet
 from feature4irl_ros.core.learners import LearnerConfig, LearnerConfigError
-from feature4irl_ros.core.maxent import IrlConfig, IrlDivergenceError, MaxEntIRL, ascent_step
+from feature4irl_ros.core.maxent import (
+    EpochStats,
+    IrlConfig,
+    IrlDivergenceError,
+    MaxEntIRL,
+    ascent_step,
+    returned_reward,
+)
 from feature4irl_ros.errors import InputError
 
 CARTPOLE_NAMES = ["s1^2", "s1*s3", "s3^2", "s2^2"]
@@ -45,6 +52,30 @@ def test_ascent_step_goes_uphill() -> None:
     np.testing.assert_allclose(relative, [0.03, -0.01])
 
 
+def _epoch(epoch: int, theta_before: tuple[float, ...], scale: float, gap_norm: float) -> EpochStats:
+    return EpochStats(epoch=epoch, feature_names=("s0", "1"), theta=theta_before, theta_before=theta_before,
+                      gap=(0.0, 0.0), gap_norm=gap_norm, learning_rate=0.2, reward_scale=scale,
+                      true_return_mean=0.0, true_return_std=0.0, learned_return_mean=0.0, eval_return_mean=0.0,
+                      eval_return_std=0.0, wasserstein=0.0, env_steps=epoch, train_s=0.0, wall_s=float(epoch))
+
+
+def test_returned_reward_is_the_best_gap_epochs_or_the_mean_of_every_epochs_reward() -> None:
+    history = [_epoch(1, (0.0, 0.0), 1.0, 5.0), _epoch(2, (2.0, -4.0), 0.5, 1.0), _epoch(3, (3.0, 3.0), 0.25, 2.0)]
+    assert returned_reward(history, 2, "best_gap") == ((2.0, -4.0), 0.5)
+    # the mean of scale_k · θ_k over epochs 1-3: ((0 + 1 + 0.75) / 3, (0 - 2 + 0.75) / 3), scale 1
+    theta, scale = returned_reward(history, 2, "epoch_mean")
+    np.testing.assert_allclose(theta, [1.75 / 3, -1.25 / 3])
+    assert scale == 1.0
+    with pytest.raises(InputError, match="epoch 7 is not in the run's history"):
+        returned_reward(history, 7, "best_gap")
+    with pytest.raises(InputError, match=r"returned_reward 'last'.*best_gap, epoch_mean"):
+        IrlConfig(returned_reward="last")
+    with pytest.raises(InputError, match="no finished epoch"):
+        returned_reward([], 0, "epoch_mean")
+    assert IrlConfig.from_task("Acrobot-v1").returned_reward == "epoch_mean"  # the task table's setting is read
+    assert IrlConfig.from_task("CartPole-v1").returned_reward == "best_gap"
+
+
 def test_two_epoch_ppo_loop_writes_checkpoints_and_reports(tmp_path: Path) -> None:
     reports: list[int] = []
     phases: list[str] = []
@@ -71,6 +102,9 @@ def test_two_epoch_ppo_loop_writes_checkpoints_and_reports(tmp_path: Path) -> No
     # the returned policy is the one whose rollouts matched the expert best (smallest gap)
     best = min(result.history, key=lambda h: h.gap_norm).epoch
     assert result.best_epoch == best
+    # by default the reward handed on is the one the returned policy trained on
+    best_stats = result.history[best - 1]
+    assert result.reward_theta == best_stats.theta_before and result.reward_scale == best_stats.reward_scale
     import torch
     from stable_baselines3 import PPO
 
@@ -151,6 +185,15 @@ def test_resume_accepts_a_checkpoint_that_predates_a_default_setting(tmp_path: P
     spec_path.write_text(json.dumps(spec))
     resumed = _irl(tmp_path / "run", 2).run(resume=True)
     assert [h.epoch for h in resumed.history] == [1, 2]
+    # returned_reward changes no epoch, so a finished run resumes under the other rule and hands on the mean
+    fs = FeatureSet.from_names(CARTPOLE_NAMES, state_dim=4, env_id="CartPole-v1")
+    averaged = MaxEntIRL("CartPole-v1", fs, _cartpole_demos(), seed=7, run_dir=tmp_path / "run",
+                         irl=IrlConfig.from_task("CartPole-v1", epochs=2, returned_reward="epoch_mean", **TINY_IRL),
+                         learner=LearnerConfig.from_task("CartPole-v1", **TINY_PPO)).run(resume=True)
+    assert averaged.history == resumed.history
+    mean = np.mean([h.reward_scale * np.array(h.theta_before) for h in resumed.history], axis=0)
+    np.testing.assert_allclose(averaged.reward_theta, mean)
+    assert averaged.reward_scale == 1.0 and averaged.reward_theta != resumed.reward_theta
     spec = json.loads(spec_path.read_text())
     spec["irl"]["theta_init"] = "zero"  # a checkpoint that really ran another init
     spec_path.write_text(json.dumps(spec))

@@ -205,9 +205,8 @@ def run_one(spec_dict: dict[str, Any], out_dir: str) -> dict[str, Any]:
                     run_dir=Path(out_dir) / "runs" / spec.name, on_epoch=progress)
     result = irl.run(resume=True)
     evaluation, episodes = evaluate_policy(model_policy(result.model, deterministic=True), spec.env_id)
-    best = next(h for h in result.history if h.epoch == result.best_epoch)
-    # the reward the returned policy was trained on, reusable without the run folder (feature4irl transfer)
-    reward = LearnedReward(features, best.theta_before, best.reward_scale, action_dim_of(irl.features),
+    # the reward the run hands on (IrlConfig.returned_reward), reusable without the run folder (feature4irl transfer)
+    reward = LearnedReward(features, result.reward_theta, result.reward_scale, action_dim_of(irl.features),
                            action_names_of(irl.features))
     return {
         **dataclasses.asdict(spec),

@@ -67,6 +67,7 @@ FEATURE_SCALINGS = ("none", "expert_std")
 THETA_INITS = ("uniform", "zero")
 ACTION_FEATURES = ("", "squares")
 MU_LEARNER_SOURCES = ("rollouts", "training")
+RETURNED_REWARDS = ("best_gap", "epoch_mean")
 # Tags of the seed streams derived from the run seed (one stream per use, so they never coincide).
 _THETA, _MODEL, _TRAIN_ENV, _ROLLOUT = 1, 2, 3, 4
 
@@ -102,6 +103,9 @@ class IrlConfig:
     policy estimate μ_learner, counted in ``env_steps``) or ``"training"`` (the episodes the learner
     finished while training this epoch, :class:`~feature4irl_ros.core.episode_recorder.EpisodeRecorder`,
     as GAIL reuses its generator's samples; an epoch in which none finished falls back to rollouts).
+    ``returned_reward``: the reward :class:`IrlResult` hands on for retraining elsewhere: ``"best_gap"``
+    (the one the returned policy trained on) or ``"epoch_mean"`` (the mean of the rewards every epoch
+    trained on, an averaged iterate; :func:`returned_reward`). It changes no epoch of the loop.
     """
 
     epochs: int = 100
@@ -123,8 +127,12 @@ class IrlConfig:
     theta_init: str = "uniform"
     action_features: str = ""
     mu_learner_from: str = "rollouts"
+    returned_reward: str = "best_gap"
 
     def __post_init__(self) -> None:
+        if self.returned_reward not in RETURNED_REWARDS:
+            raise InputError(f"unknown returned_reward '{self.returned_reward}': choose one of "
+                             f"{', '.join(RETURNED_REWARDS)}")
         if self.mu_learner_from not in MU_LEARNER_SOURCES:
             raise InputError(f"unknown mu_learner_from '{self.mu_learner_from}': choose one of "
                              f"{', '.join(MU_LEARNER_SOURCES)}")
@@ -148,11 +156,12 @@ class IrlConfig:
     @classmethod
     def from_task(cls, env_id: str, **overrides: Any) -> IrlConfig:
         """Table I values (``epochs``, ``learning_rate``, ``learning_decay``) and the task's
-        ``feature_scaling``, ``feature_gamma``, ``theta_init`` and ``action_features`` of ``env_id``, plus
-        overrides."""
+        ``feature_scaling``, ``feature_gamma``, ``theta_init``, ``action_features`` and ``returned_reward``
+        of ``env_id``, plus overrides."""
         irl = task_settings(env_id)["irl"]
         values = {key: irl[key] for key in ("epochs", "learning_rate", "learning_decay", "feature_scaling",
-                                            "feature_gamma", "theta_init", "action_features") if key in irl}
+                                            "feature_gamma", "theta_init", "action_features", "returned_reward")
+                  if key in irl}
         values.update(overrides)
         return cls(**values)
 
@@ -189,10 +198,32 @@ class EpochStats:
         return cls(**values)
 
 
+def returned_reward(history: list[EpochStats], best_epoch: int, rule: str) -> tuple[tuple[float, ...], float]:
+    """``(θ, scale)`` of the reward a run hands on (``IrlConfig.returned_reward``), in the given features' units.
+
+    ``best_gap``: θ before epoch ``best_epoch``'s update and its scale, the reward the returned policy trained
+    on. ``epoch_mean``: the mean over every epoch of scale_k · θ_k (θ before epoch k's update), scale 1: the
+    mean of the rewards the epochs trained on, itself a linear reward over the same features.
+    """
+    if rule not in RETURNED_REWARDS:
+        raise InputError(f"unknown returned_reward '{rule}': choose one of {', '.join(RETURNED_REWARDS)}")
+    if not history:
+        raise InputError("the run has no finished epoch, so it has no reward to return")
+    if rule == "epoch_mean":
+        mean = np.mean([h.reward_scale * np.asarray(h.theta_before) for h in history], axis=0)
+        return tuple(float(w) for w in mean), 1.0
+    best = next((h for h in history if h.epoch == best_epoch), None)
+    if best is None:
+        raise InputError(f"epoch {best_epoch} is not in the run's history (epochs "
+                         f"{history[0].epoch}-{history[-1].epoch})")
+    return best.theta_before, best.reward_scale
+
+
 @dataclass
 class IrlResult:
     """Final θ (after the last update), the policy (of ``best_epoch``, see ``IrlConfig.final_policy``),
     per-epoch history; ``stopped`` when the stop flag ended the run early, ``converged`` by ``stop_rel_gap``.
+    ``reward_theta`` and ``reward_scale``: the reward it hands on (``IrlConfig.returned_reward``).
     """
 
     theta: FloatArray
@@ -205,6 +236,8 @@ class IrlResult:
     wall_s: float = 0.0
     final_eval: EvalResult | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    reward_theta: tuple[float, ...] = ()
+    reward_scale: float = 1.0
 
 
 class _StopCallback(BaseCallback):
@@ -299,8 +332,10 @@ class MaxEntIRL:
         """What identifies this run (checked on resume)."""
         return {"env_id": self.env_id, "seed": self.seed, "feature_set_id": self.features.id,
                 "feature_names": list(self.features.names),
-                # epochs is left out so a finished run can be extended by resuming it with more epochs
-                "irl": {k: v for k, v in dataclasses.asdict(self.irl).items() if k != "epochs"},
+                # epochs is left out so a finished run can be extended by resuming it with more epochs,
+                # returned_reward since it changes no epoch (only what is handed on at the end)
+                "irl": {k: v for k, v in dataclasses.asdict(self.irl).items()
+                        if k not in ("epochs", "returned_reward")},
                 "learner": self.learner.to_dict(), "demo_episodes": len(self.demos),
                 "demo_states": self.demos.total_states}
 
@@ -442,8 +477,9 @@ class MaxEntIRL:
                 restore(learner_env, best[3])
             elif self.run_dir is not None and best_epoch != history[-1].epoch:
                 model = load_learner(lcfg, str(self.run_dir.load(best_epoch).policy_path), learner_env)
+        reward_theta, scale = returned_reward(history, best_epoch, cfg.returned_reward) if history else ((), 1.0)
         return IrlResult(theta=self.in_feature_units(theta), best_epoch=best_epoch, model=model, history=history,
-                         expert_feature_expectations=mu_e,
+                         expert_feature_expectations=mu_e, reward_theta=reward_theta, reward_scale=scale,
                          stopped=stopped, converged=converged, wall_s=wall_offset + time.perf_counter() - start)
 
 
