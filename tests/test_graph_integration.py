@@ -46,11 +46,13 @@ class _Listener:
         self.states: list[tuple[int, int]] = []
         self.actions = 0
         self.weights: list[Any] = []
+        self.learned_rewards: list[Any] = []
         self.statuses: list[Any] = []
         self.node.create_subscription(EnvState, "/sim/state", lambda m: self.states.append((m.episode, m.step)),
                                       STATE_QOS)
         self.node.create_subscription(Action, "/sim/action", self._on_action, ACTION_QOS)
         self.node.create_subscription(RewardWeights, "/irl/reward_weights", self.weights.append, LATCHED_QOS)
+        self.node.create_subscription(RewardWeights, "/irl/learned_reward", self.learned_rewards.append, LATCHED_QOS)
         self.node.create_subscription(IrlStatus, "/irl/status", self.statuses.append, STATUS_QOS)
         self.executor = SingleThreadedExecutor(context=context)
         self.executor.add_node(self.node)
@@ -74,6 +76,7 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     from feature4irl_ros.bags.reader import read_demonstrations
+    from feature4irl_ros.core.checkpoint import RunDirectory
     from feature4irl_ros.nodes.qos import LATCHED_QOS
 
     listener = _Listener(rclpy_context)
@@ -134,6 +137,16 @@ def test_four_nodes_record_select_learn(tmp_path: Path, tiny_policy: Path, rclpy
         # the FeatureSet's names, in order, plus the constant feature the IRL loop adds by default
         assert all(list(w.feature_names) == [*feature_names, "1"] for w in listener.weights)
         assert all(w.feature_set_id == late[0].id for w in listener.weights)
+        # once the run ends, the reward it hands on (CartPole-v1: best_gap): θ before the best-gap epoch's update
+        listener.spin_until(lambda: bool(listener.learned_rewards), 10)
+        assert len(listener.learned_rewards) == 1, irl_log.read_text()
+        history = RunDirectory(tmp_path / "irl").load().state["history"]
+        best = min(history, key=lambda h: h["gap_norm"])
+        handed_on = listener.learned_rewards[0]
+        assert handed_on.epoch == best["epoch"]
+        np.testing.assert_allclose(handed_on.weights, best["theta_before"])
+        assert handed_on.reward_scale == pytest.approx(best["reward_scale"])
+        assert list(handed_on.feature_names) == [*feature_names, "1"]
         # the status reports the demonstrations' mean true return once the bag is read
         epoch_statuses = [m for m in listener.statuses if m.phase == "epoch_done"]
         assert epoch_statuses, [m.phase for m in listener.statuses]

@@ -348,7 +348,7 @@ def test_an_earlier_ours_cell_joins_the_table_only_under_the_same_irl_overrides(
 def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Path, capsys) -> None:
     """``--irl-from DIR``: the study's irl cell is the grid's stored proposed cell of the same settings
     (no IRL runs) and ours retrains on its reward; a cell of another bag or a missing one is not taken."""
-    from feature4irl_ros.cli.experiments import CellFeatures, run_grid
+    from feature4irl_ros.cli.experiments import CellFeatures, run_grid, stale_reason
     from feature4irl_ros.cli.transfer import study_settings
     from feature4irl_ros.cli.transfer_cells import Cell, irl_from_grid
 
@@ -376,6 +376,13 @@ def test_irl_from_takes_a_grids_proposed_cell_instead_of_running_it(tmp_path: Pa
     stored.write_text(json.dumps(grid))
     taken, why = irl_from_grid(Cell("CartPole-v1", "irl", 0, irl_budget=zero), grid_dir, CellFeatures())
     assert taken is None and "with --irl theta_init=zero" in why
+    # the grid reuses a cell under another returned_reward (the loop is the same), the study does not take
+    # its reward: the cell handed on the best-gap epoch's
+    mean = {**budget, "irl_overrides": {"returned_reward": "epoch_mean"}}
+    mean_cell = Cell("CartPole-v1", "irl", 0, irl_budget=mean)
+    assert stale_reason(grid, mean_cell.irl_spec(), CellFeatures()) is None
+    taken, why = irl_from_grid(mean_cell, grid_dir, CellFeatures())
+    assert taken is None and "handed on the best_gap reward, the settings ask for epoch_mean" in why
 
 
 def test_a_task_the_peer_venv_builds_under_another_id_passes_it_to_the_peers() -> None:

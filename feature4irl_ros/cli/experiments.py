@@ -161,9 +161,28 @@ class CellFeatures:
         return self._names[key]
 
 
+def _without_returned_reward(config: Any) -> Any:
+    if not isinstance(config, dict) or not isinstance(config.get("irl"), dict):
+        return config
+    return {**config, "irl": {k: v for k, v in config["irl"].items() if k != "returned_reward"}}
+
+
+def returned_reward_of(config: dict[str, Any] | None) -> str:
+    """The ``IrlConfig.returned_reward`` a stored cell's ``reward`` was chosen by (cells that predate the
+    setting: its default)."""
+    from feature4irl_ros.core.maxent import IrlConfig
+
+    irl = (config or {}).get("irl", {})
+    return str(irl.get("returned_reward", IrlConfig().returned_reward))
+
+
 def stale_reason(cached: dict[str, Any], spec: RunSpec, features: CellFeatures) -> str | None:
-    """Why a stored cell no longer answers ``spec`` (other IRL/learner config or feature names), or None."""
-    if not config_matches(cached.get("config"), config_record(spec)):
+    """Why a stored cell no longer answers ``spec`` (other IRL/learner config or feature names), or None.
+
+    ``irl.returned_reward`` is not compared: it changes no epoch, only the cell's ``reward`` record, which
+    :func:`returned_reward_of` names for the transfer study to check."""
+    if not config_matches(_without_returned_reward(cached.get("config")),
+                          _without_returned_reward(config_record(spec))):
         given = "".join(f" with {flag} {' '.join(f'{k}={v}' for k, v in overrides.items())}"
                         for flag, overrides in (("--irl", spec.irl_overrides), ("--learner", spec.learner_overrides))
                         if overrides)

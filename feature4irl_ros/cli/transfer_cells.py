@@ -31,6 +31,8 @@ from feature4irl_ros.cli.experiments import (
     bag_sha256,
     config_matches,
     config_record,
+    returned_reward_of,
+    run_configs,
     stale_reason,
 )
 from feature4irl_ros.cli.transfer_peers import peer_options
@@ -202,6 +204,10 @@ def irl_from_grid(cell: Cell, grid_dir: Path, features: CellFeatures) -> tuple[d
         reason = "it predates the bag checksum, so which recording it read is unknown"
     if reason is None and "reward" not in grid:
         reason = "it holds no learned reward (it predates the reward record)"
+    if reason is None:
+        stored, today = returned_reward_of(grid.get("config")), run_configs(spec)[0].returned_reward
+        if stored != today:
+            reason = f"it handed on the {stored} reward, the settings ask for {today} (irl.returned_reward)"
     if reason is not None:
         return None, f"{path} not taken: {reason}"
     result = _result(cell, time.perf_counter(), {}, irl={key: grid[key] for key in IRL_KEYS}, irl_from=str(path))

@@ -1,7 +1,8 @@
 """IRL node: waits for a FeatureSet, runs MaxEnt IRL on the expert bags, publishes reward weights.
 
 Subscribes ``irl/feature_set`` (latched) unless ``feature_set_json`` names a file; publishes
-``irl/reward_weights`` (latched, after every epoch) and ``irl/status`` (``expert_return_mean``: the
+``irl/reward_weights`` (latched, θ after every epoch), ``irl/learned_reward`` (latched, once the run
+ends: the reward it hands on, ``IrlConfig.returned_reward``) and ``irl/status`` (``expert_return_mean``: the
 demonstrations' mean true return, NaN for bags without rewards). Training runs in a worker thread
 so the node keeps answering parameter and graph queries; a restart with the same ``run_dir``
 resumes from the last complete epoch. Ctrl-C/SIGTERM stops at the next environment step; completed
@@ -26,6 +27,7 @@ from feature4irl_ros.nodes.params import ParameterError, ParamSpec, declare_vali
 from feature4irl_ros.nodes.qos import (
     FEATURE_SET_TOPIC,
     LATCHED_QOS,
+    LEARNED_REWARD_TOPIC,
     REWARD_WEIGHTS_TOPIC,
     STATUS_QOS,
     STATUS_TOPIC,
@@ -54,6 +56,9 @@ PARAMS = (
               choices=("", "uniform", "zero")),
     ParamSpec("action_features", "", "reward terms of the action: none, or squares (a_j² per action entry, a "
               "learned control cost; continuous actions); '' = task table", choices=("", "none", "squares")),
+    ParamSpec("returned_reward", "", "the reward published on irl/learned_reward at the end: best_gap (the one the "
+              "returned policy trained on) or epoch_mean (the mean of every epoch's); '' = task table",
+              choices=("", "best_gap", "epoch_mean")),
     ParamSpec("stop_rel_gap", 0.0, "stop once ‖μ_e − μ_a‖/‖μ_e‖ stays below this for 3 epochs (0 = off)",
               minimum=0.0),
     ParamSpec("max_wall_s", 0.0, "start no epoch that would end after this many seconds (0 = no limit)",
@@ -76,6 +81,7 @@ class IrlNode(JobNode):
         self.params = declare_validated(self, PARAMS, read_only=("bags", "run_dir", "seed", "env_id",
                                                                  "feature_set_json", "state_topic"))
         self.weights_pub = self.create_publisher(RewardWeights, REWARD_WEIGHTS_TOPIC, LATCHED_QOS)
+        self.learned_reward_pub = self.create_publisher(RewardWeights, LEARNED_REWARD_TOPIC, LATCHED_QOS)
         self.status_pub = self.create_publisher(IrlStatus, STATUS_TOPIC, STATUS_QOS)
         self.stop = threading.Event()
         self._worker: threading.Thread | None = None
@@ -147,7 +153,7 @@ class IrlNode(JobNode):
             self._expert_return = float(np.nanmean(returns))
         irl_overrides: dict[str, Any] = {"num_rollouts": p["num_rollouts"]}
         for name in ("epochs", "learning_rate", "learning_decay", "stop_rel_gap", "max_wall_s", "feature_scaling",
-                     "feature_gamma", "theta_init"):
+                     "feature_gamma", "theta_init", "returned_reward"):
             if p[name]:
                 irl_overrides[name] = p[name]
         if p["action_features"]:
@@ -175,6 +181,8 @@ class IrlNode(JobNode):
             self._publish_status("failed", 0)
             raise
         phase = "stopped" if result.stopped else "done"
+        if result.history:
+            self._publish_learned_reward(result, irl.irl.returned_reward)
         self._publish_status(phase, len(result.history))
         self.get_logger().info(f"IRL {phase} after {len(result.history)} epoch(s) in {result.wall_s:.1f} s")
         if self.params["exit_when_done"]:
@@ -197,6 +205,27 @@ class IrlNode(JobNode):
             f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, gap {stats.gap_norm:.3f}, θ = "
             + ", ".join(f"{n}={w:+.3f}" for n, w in zip(stats.feature_names, stats.theta, strict=True)))
         self._publish_status("epoch_done", int(stats.epoch), stats)
+
+    def _publish_learned_reward(self, result: Any, rule: str) -> None:
+        """The reward the run hands on: ``epoch`` is the best-gap epoch (``best_gap``) or the last epoch
+        averaged (``epoch_mean``), ``gap_norm`` and ``learning_rate`` that epoch's."""
+        epoch = result.best_epoch if rule == "best_gap" else result.history[-1].epoch
+        stats = next(h for h in result.history if h.epoch == epoch)
+        msg = RewardWeights()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.feature_set_id = self._feature_set.id
+        msg.env_id = self._env_id
+        msg.feature_names = list(stats.feature_names)
+        msg.weights = [float(w) for w in result.reward_theta]
+        msg.epoch = int(epoch)
+        msg.learning_rate = float(stats.learning_rate)
+        msg.gap_norm = float(stats.gap_norm)
+        msg.reward_scale = float(result.reward_scale)
+        if self.context.ok():
+            self.learned_reward_pub.publish(msg)
+        self.get_logger().info(
+            f"learned reward ({rule}, epoch {epoch}, scale {result.reward_scale:.4f}): "
+            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(msg.feature_names, msg.weights, strict=True)))
 
     def _publish_status(self, phase: str, epoch: int, stats: Any = None) -> None:
         if not self.context.ok():

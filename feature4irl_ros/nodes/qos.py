@@ -11,6 +11,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 STATE_TOPIC, ACTION_TOPIC, EPISODE_TOPIC = "sim/state", "sim/action", "demo/episode"
 FEATURE_SET_TOPIC, REWARD_WEIGHTS_TOPIC, STATUS_TOPIC = "irl/feature_set", "irl/reward_weights", "irl/status"
+# the reward a finished run hands on (IrlConfig.returned_reward), once, latched
+LEARNED_REWARD_TOPIC = "irl/learned_reward"
 JOINT_STATES_TOPIC = "joint_states"  # the ROS convention for a robot's sensor_msgs/JointState
 
 # /sim/state and /sim/action run in lockstep: a lost message would stall or skip a step, so RELIABLE;
