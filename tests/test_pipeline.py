@@ -28,6 +28,15 @@ def test_pipeline_runs_every_stage_and_writes_its_summary(tmp_path: Path) -> Non
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["env_id"] == "CartPole-v1" and summary["expert_episodes"] == 10 and summary["epochs_done"] == 1
     assert "held-out return per epoch" in done.stdout and "learned return:" in done.stdout
+    # the reward the run hands on (CartPole-v1: best_gap), read from its checkpoint, printed by feature name
+    from feature4irl_ros.core.checkpoint import RunDirectory
+
+    (only,) = RunDirectory(tmp_path / "run" / "irl").load().state["history"]
+    reward = summary["learned_reward"]
+    assert reward["rule"] == "best_gap" and reward["weights"] == only["theta_before"]
+    assert reward["reward_scale"] == only["reward_scale"]
+    assert reward["feature_names"] == [f["name"] for f in summary["features"]] + ["1"]
+    assert "learned reward (best_gap): r = " in done.stdout
 
 
 @pytest.mark.slow

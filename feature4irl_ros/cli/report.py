@@ -41,11 +41,26 @@ def evaluate_run(*, env_id: str, run_dir: Path, bag: Path, feature_set: FeatureS
         "epochs_done": len(history),
         "policy_epoch": checkpoint.epoch,
         "epoch_returns": [_epoch_return(h) for h in history],
+        "learned_reward": _learned_reward(env_id, history, best_epoch),
     }
     plot_feature_scores(feature_set, run_dir / "feature_scores.png")
     plot_epoch_returns(summary["epoch_returns"], summary["expert_return_mean"], run_dir / "return_per_epoch.png",
                        title=env_id)
     return summary
+
+
+def _learned_reward(env_id: str, history: list[dict[str, Any]], best_epoch: int | None) -> dict[str, Any] | None:
+    """The reward the run hands on (the task table's ``irl.returned_reward``, as the irl node publishes it on
+    ``irl/learned_reward``): rule, feature names (with "1"), weights θ and scale c of r = c·θᵀφ."""
+    from feature4irl_ros.core.maxent import EpochStats, IrlConfig, returned_reward
+
+    if best_epoch is None:
+        return None
+    rule = IrlConfig.from_task(env_id).returned_reward
+    stats = [EpochStats.from_dict(h) for h in history]
+    theta, scale = returned_reward(stats, best_epoch, rule)
+    return {"rule": rule, "feature_names": list(stats[-1].feature_names), "weights": list(theta),
+            "reward_scale": scale}
 
 
 def _epoch_return(stats: dict[str, Any]) -> float:
@@ -107,5 +122,11 @@ def print_summary(summary: dict[str, Any]) -> None:
     print(f"learned return: {summary['learned_return_mean']:.1f} ± {summary['learned_return_std']:.1f} "
           f"(true reward, {len(summary['test_seeds'])} held-out test seeds)")
     print(f"2-D Wasserstein distance expert vs learner: {summary['wasserstein_2d']:.3f}")
+    reward = summary.get("learned_reward")
+    if reward:
+        readable = {f["name"]: f.get("readable", f["name"]) for f in summary["features"]}
+        terms = " ".join(f"{w:+.4g}" if n == "1" else f"{w:+.4g}·{readable.get(n, n)}"
+                         for n, w in zip(reward["feature_names"], reward["weights"], strict=True))
+        print(f"learned reward ({reward['rule']}): r = {reward['reward_scale']:.4g} × ({terms})")
     timings = summary.get("timings", {})
     print("wall time: " + ", ".join(f"{k[:-2]} {v:.0f} s" for k, v in timings.items()))
