@@ -1,4 +1,5 @@
-"""Print each IRL epoch's reward weights by feature name: run it beside a running `irl` node.
+"""Print each IRL epoch's reward weights by feature name, and the reward the run hands on when it ends:
+run it beside a running `irl` node.
 
     .venv/bin/python examples/watch_reward_weights.py
     .venv/bin/python examples/watch_reward_weights.py --ros-args -r __ns:=/robot1   # an irl node in /robot1
@@ -14,15 +15,22 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def _terms(msg: RewardWeights) -> str:
+    return "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights, strict=True))
+
+
 class WeightWatcher(Node):
     def __init__(self) -> None:
         super().__init__("reward_weight_watcher")
         # relative: resolves in this node's namespace, like the irl node's publisher
         self.create_subscription(RewardWeights, "irl/reward_weights", self.on_weights, LATCHED)
+        self.create_subscription(RewardWeights, "irl/learned_reward", self.on_learned_reward, LATCHED)
 
     def on_weights(self, msg: RewardWeights) -> None:
-        terms = "  ".join(f"{name}={weight:+.4f}" for name, weight in zip(msg.feature_names, msg.weights, strict=True))
-        self.get_logger().info(f"epoch {msg.epoch} (gap {msg.gap_norm:.3f}): {terms}")
+        self.get_logger().info(f"epoch {msg.epoch} (gap {msg.gap_norm:.3f}): {_terms(msg)}")
+
+    def on_learned_reward(self, msg: RewardWeights) -> None:
+        self.get_logger().info(f"learned reward (scale {msg.reward_scale:.4g}, epoch {msg.epoch}): {_terms(msg)}")
 
 
 def main() -> None:
