@@ -188,22 +188,30 @@ class IrlNode(JobNode):
         if self.params["exit_when_done"]:
             self.finish()
 
-    def _on_epoch(self, stats: Any) -> None:
+    def _weights_msg(self, stats: Any, weights: Any, reward_scale: float) -> Any:
+        """RewardWeights of epoch ``stats`` (its names, number, learning rate and gap) with these weights."""
         msg = RewardWeights()
         msg.header.stamp = self.get_clock().now().to_msg()
         msg.feature_set_id = self._feature_set.id
         msg.env_id = self._env_id
         msg.feature_names = list(stats.feature_names)  # the FeatureSet's names, plus "1" when a constant is added
-        msg.weights = [float(w) for w in stats.theta]
+        msg.weights = [float(w) for w in weights]
         msg.epoch = int(stats.epoch)
         msg.learning_rate = float(stats.learning_rate)
         msg.gap_norm = float(stats.gap_norm)
-        msg.reward_scale = float(stats.reward_scale)
+        msg.reward_scale = float(reward_scale)
+        return msg
+
+    @staticmethod
+    def _terms(msg: Any) -> str:
+        return ", ".join(f"{n}={w:+.3f}" for n, w in zip(msg.feature_names, msg.weights, strict=True))
+
+    def _on_epoch(self, stats: Any) -> None:
+        msg = self._weights_msg(stats, stats.theta, stats.reward_scale)
         if self.context.ok():  # a signal shut the context down: the epoch is checkpointed all the same
             self.weights_pub.publish(msg)
-        self.get_logger().info(
-            f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, gap {stats.gap_norm:.3f}, θ = "
-            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(stats.feature_names, stats.theta, strict=True)))
+        self.get_logger().info(f"epoch {stats.epoch}: true return {stats.true_return_mean:.1f}, "
+                               f"gap {stats.gap_norm:.3f}, θ = {self._terms(msg)}")
         self._publish_status("epoch_done", int(stats.epoch), stats)
 
     def _publish_learned_reward(self, result: Any, rule: str) -> None:
@@ -211,21 +219,11 @@ class IrlNode(JobNode):
         averaged (``epoch_mean``), ``gap_norm`` and ``learning_rate`` that epoch's."""
         epoch = result.best_epoch if rule == "best_gap" else result.history[-1].epoch
         stats = next(h for h in result.history if h.epoch == epoch)
-        msg = RewardWeights()
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.feature_set_id = self._feature_set.id
-        msg.env_id = self._env_id
-        msg.feature_names = list(stats.feature_names)
-        msg.weights = [float(w) for w in result.reward_theta]
-        msg.epoch = int(epoch)
-        msg.learning_rate = float(stats.learning_rate)
-        msg.gap_norm = float(stats.gap_norm)
-        msg.reward_scale = float(result.reward_scale)
+        msg = self._weights_msg(stats, result.reward_theta, result.reward_scale)
         if self.context.ok():
             self.learned_reward_pub.publish(msg)
-        self.get_logger().info(
-            f"learned reward ({rule}, epoch {epoch}, scale {result.reward_scale:.4f}): "
-            + ", ".join(f"{n}={w:+.3f}" for n, w in zip(msg.feature_names, msg.weights, strict=True)))
+        self.get_logger().info(f"learned reward ({rule}, epoch {epoch}, scale {result.reward_scale:.4f}): "
+                               f"{self._terms(msg)}")
 
     def _publish_status(self, phase: str, epoch: int, stats: Any = None) -> None:
         if not self.context.ok():
