@@ -364,6 +364,60 @@ def test_learned_reward_follows_feature_set_and_weights(tmp_path: Path, rclpy_co
     assert rc == 0, log.read_text()
 
 
+@pytest.mark.slow
+def test_learned_reward_follows_the_newest_weights_of_the_epochs_and_the_handed_on_reward(
+        tmp_path: Path, rclpy_context: Any) -> None:
+    from builtin_interfaces.msg import Time
+    from feature4irl_msgs.msg import FeatureSet as FeatureSetMsg
+    from feature4irl_msgs.msg import RewardWeights
+
+    from feature4irl_ros.core.feature_set import FeatureSet
+    from feature4irl_ros.msgs.conversions import feature_set_to_msg
+    from feature4irl_ros.nodes.qos import LATCHED_QOS
+
+    graph = _Graph(rclpy_context)
+    fs = FeatureSet.from_names(["s0", "s1^2", "s2*s3"], state_dim=4, env_id="CartPole-v1")
+
+    def weights(theta: list[float], epoch: int, stamp_s: int) -> Any:
+        msg = RewardWeights(feature_set_id=fs.id, env_id="CartPole-v1", feature_names=list(fs.names),
+                            weights=theta, epoch=epoch)
+        msg.header.stamp = Time(sec=stamp_s)
+        return msg
+
+    # A late joiner: a finished run's three latched messages exist before the simulator starts, and the
+    # handed-on reward is newer than the last epoch's weights, whatever order they arrive in.
+    handed_on, last_epoch, next_run = [0.5, -2.0, 3.0], [9.0, 9.0, 9.0], [-1.0, 0.25, 0.0]
+    graph.node.create_publisher(FeatureSetMsg, "/irl/feature_set", LATCHED_QOS).publish(feature_set_to_msg(fs))
+    epoch_pub = graph.node.create_publisher(RewardWeights, "/irl/reward_weights", LATCHED_QOS)
+    epoch_pub.publish(weights(last_epoch, 3, stamp_s=50))
+    graph.node.create_publisher(RewardWeights, "/irl/learned_reward", LATCHED_QOS).publish(
+        weights(handed_on, 2, stamp_s=100))
+    log = tmp_path / "simulator.log"
+    sim = _start("simulator", ["seed:=5"], log)
+
+    def reward_after_a_step(theta: list[float]) -> None:
+        count = len(graph.states)
+        graph.act(graph.states[-1], 0.0)
+        assert graph.spin_until(lambda: len(graph.states) > count, 30)
+        state = graph.states[-1]
+        expected = float(fs(np.asarray(state.observation)[None, :])[0] @ np.asarray(theta))
+        assert state.learned_reward == pytest.approx(expected, rel=1e-12), log.read_text()
+
+    try:
+        assert graph.spin_until(lambda: bool(graph.states), 60), log.read_text()
+        epoch_seen = ("ignored RewardWeights of epoch 3: older", "learned reward from epoch 3")
+        assert graph.spin_until(lambda: "learned reward handed on epoch 2" in log.read_text()
+                                and any(line in log.read_text() for line in epoch_seen), 30), log.read_text()
+        reward_after_a_step(handed_on)
+        epoch_pub.publish(weights(next_run, 1, stamp_s=200))  # a later run's first epoch replaces it
+        assert graph.spin_until(lambda: "learned reward from epoch 1" in log.read_text(), 30), log.read_text()
+        reward_after_a_step(next_run)
+    finally:
+        rc = _stop(sim)
+        graph.close()
+    assert rc == 0, log.read_text()
+
+
 # (env, state size, state features, action feature names as the irl node writes them, action sent)
 ACTION_FEATURE_CASES = [
     ("Pendulum-v1", 3, ["s0", "s2^2"], ["a0^2"], [1.5]),

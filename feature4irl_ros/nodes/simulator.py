@@ -15,8 +15,11 @@ Action has answered the current state for ``republish_period_s`` the simulator p
 MuJoCo envs: beside every EnvState, ``joint_states`` (``sensor_msgs/JointState``: the model's joint
 names, positions, velocities) with the same stamp, so each demonstration exists as a plain robot bag too.
 
-Learned reward: the latest ``irl/feature_set`` and ``irl/reward_weights`` (both latched) give
-``learned_reward = theta . phi(s)`` in every EnvState (NaN until both are known and agree).
+Learned reward: the latest ``irl/feature_set`` and RewardWeights (all latched) give
+``learned_reward = theta . phi(s)`` in every EnvState (NaN until both are known and agree). The
+RewardWeights is the newest by header stamp of ``irl/reward_weights`` (each epoch's θ) and
+``irl/learned_reward`` (the reward a finished run hands on; it wins a tie), so a late joiner that gets
+both latched messages in either order follows the handed-on reward, and a later run's epochs replace it.
 """
 
 from __future__ import annotations
@@ -46,6 +49,7 @@ from feature4irl_ros.nodes.qos import (
     JOINT_STATES_QOS,
     JOINT_STATES_TOPIC,
     LATCHED_QOS,
+    LEARNED_REWARD_TOPIC,
     REWARD_WEIGHTS_TOPIC,
     STATE_QOS,
     STATE_TOPIC,
@@ -113,13 +117,15 @@ class SimulatorNode(JobNode):
         self.create_subscription(Action, ACTION_TOPIC, self.on_action, ACTION_QOS)
         self.create_subscription(FeatureSetMsg, FEATURE_SET_TOPIC, self.on_feature_set, LATCHED_QOS)
         self.create_subscription(RewardWeights, REWARD_WEIGHTS_TOPIC, self.on_reward_weights, LATCHED_QOS)
+        self.create_subscription(RewardWeights, LEARNED_REWARD_TOPIC, self.on_learned_reward, LATCHED_QOS)
         self.create_timer(0.05, self._on_timer)
 
         self.feature_set: Any = None
         self._reward_features: Any = None  # the FeatureSet, or it plus the constant "1"
         self._feature_set_id = ""
         self._theta: NDArray[np.float64] | None = None
-        self._pending_weights: RewardWeights | None = None
+        self._pending_weights: tuple[RewardWeights, bool] | None = None  # (message, handed on)
+        self._newest_weights: tuple[int, bool] | None = None  # (stamp ns, handed on) of the newest one taken
 
         self.episode = 0
         self.step = 0
@@ -311,13 +317,37 @@ class SimulatorNode(JobNode):
         self._feature_set_id = feature_set.id
         self._theta = None
         self.get_logger().info(f"FeatureSet {feature_set.id}: {', '.join(feature_set.names)}")
-        if self._pending_weights is not None:
-            self.on_reward_weights(self._pending_weights)
+        self._apply_pending_weights()
+
+    def on_learned_reward(self, msg: RewardWeights) -> None:
+        """``irl/learned_reward``: the reward a finished run hands on (see the module docstring)."""
+        self._take_weights(msg, handed_on=True)
 
     def on_reward_weights(self, msg: RewardWeights) -> None:
+        """``irl/reward_weights``: one epoch's θ (see the module docstring)."""
+        self._take_weights(msg, handed_on=False)
+
+    @staticmethod
+    def _describe(msg: RewardWeights, handed_on: bool) -> str:
+        return f"the learned reward (epoch {msg.epoch})" if handed_on else f"RewardWeights of epoch {msg.epoch}"
+
+    def _take_weights(self, msg: RewardWeights, handed_on: bool) -> None:
+        order = (msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, handed_on)
+        if self._newest_weights is not None and order < self._newest_weights:
+            self.get_logger().info(f"ignored {self._describe(msg, handed_on)}: older than the RewardWeights "
+                                   "already taken")
+            return
+        self._newest_weights = order
+        self._pending_weights = (msg, handed_on)
+        self._apply_pending_weights()
+
+    def _apply_pending_weights(self) -> None:
+        if self._pending_weights is None:
+            return
+        msg, handed_on = self._pending_weights
+        what = self._describe(msg, handed_on)
         if self.feature_set is None or msg.feature_set_id != self._feature_set_id:
-            self._pending_weights = msg  # applied when its FeatureSet arrives
-            self.get_logger().info(f"RewardWeights of epoch {msg.epoch} wait for FeatureSet {msg.feature_set_id}")
+            self.get_logger().info(f"{what} wait for FeatureSet {msg.feature_set_id}")  # applied when it arrives
             return
         from feature4irl_ros.core.reward_wrapper import reward_feature_variants
 
@@ -330,14 +360,16 @@ class SimulatorNode(JobNode):
         variants = reward_feature_variants(self.feature_set, action_dims, actuated_joints(self.env))
         matching = [f for f in variants if tuple(f.names) == names]
         if not matching or len(msg.weights) != len(names):
+            self._pending_weights = None
             self.get_logger().error(
-                f"ignored RewardWeights of epoch {msg.epoch}: features {list(names)} with {len(msg.weights)} "
+                f"ignored {what}: features {list(names)} with {len(msg.weights)} "
                 f"weights do not match FeatureSet {msg.feature_set_id} ({', '.join(self.feature_set.names)})")
             return
         self._pending_weights = None
         self._reward_features = matching[0]
         self._theta = np.asarray(msg.weights, dtype=np.float64)
-        self.get_logger().info(f"learned reward from epoch {msg.epoch}: "
+        source = "handed on" if handed_on else "from"
+        self.get_logger().info(f"learned reward {source} epoch {msg.epoch}: "
                                + ", ".join(f"{n}={w:+.4g}" for n, w in zip(names, self._theta, strict=True)))
 
     def close(self, timeout_s: float = 5.0) -> None:
