@@ -13,7 +13,8 @@ float64[] observation
 float64[] action
 # True reward the environment returned for a_(t-1); 0 at step 0.
 float64 reward
-# Learned reward theta^T phi(s_t) under the latest RewardWeights; NaN while no reward model is known.
+# Learned reward theta^T phi(s_t) under the newest RewardWeights by stamp of irl/reward_weights and
+# irl/learned_reward (the latter on a tie); NaN while no reward model is known.
 float64 learned_reward
 # Id of the FeatureSet the learned reward was computed with; empty while none is known.
 string feature_set_id

@@ -1,5 +1,6 @@
-# Reward weights theta of r(s) = theta^T phi(s) after one MaxEnt IRL epoch.
-# header.stamp: time the epoch finished.
+# Reward weights theta of r(s) = theta^T phi(s): on irl/reward_weights after one MaxEnt IRL epoch, on
+# irl/learned_reward the reward a finished run hands on (IrlConfig.returned_reward).
+# header.stamp: time the epoch (or the run) finished.
 std_msgs/Header header
 # Id of the FeatureSet phi comes from.
 string feature_set_id
@@ -9,7 +10,8 @@ string env_id
 string[] feature_names
 # Weights theta, one per feature.
 float64[] weights
-# IRL epoch that produced these weights (1-based; 0 = initial weights).
+# IRL epoch that produced these weights (1-based; 0 = initial weights). On irl/learned_reward: the
+# best-gap epoch (best_gap) or the last epoch of the mean (epoch_mean).
 uint32 epoch
 # Learning rate alpha used for the update that produced these weights.
 float64 learning_rate
