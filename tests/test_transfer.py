@@ -22,7 +22,7 @@ from feature4irl_ros.cli import main
 from feature4irl_ros.cli.backend import Job, run_jobs
 from feature4irl_ros.cli.transfer_cells import make_cells
 from feature4irl_ros.cli.transfer_peers import PeerVenvMissingError, peers_python, run_streaming
-from feature4irl_ros.cli.transfer_report import summarise
+from feature4irl_ros.cli.transfer_report import markdown_table, summarise
 from feature4irl_ros.core.evaluation import normalised_score
 from feature4irl_ros.core.perturbation import Condition, PerturbationError
 from feature4irl_ros.core.transfer import conditions_of, expert_drop
@@ -125,11 +125,19 @@ def test_scores_and_drops() -> None:
              "conditions": {c: {"return_mean": v, "env_steps": 0}}}
             for m, s, c, v in [("random", 0, "nominal", 0.0), ("random", 0, "x=1", 10.0),
                                ("expert", 0, "nominal", 100.0), ("expert", 0, "x=1", 70.0),
-                               ("ours", 0, "x=1", 50.0), ("ours", 1, "x=1", 70.0)]]
-    table = summarise(rows)["E"]
+                               ("ours", 0, "x=1", 50.0), ("ours", 1, "x=1", 70.0), ("ours", 0, "nominal", 90.0),
+                               ("bc", 0, "x=1", 59.0), ("gail", 0, "x=1", 61.0), ("ceiling", 0, "x=1", 65.0),
+                               ("gail", 0, "nominal", 100.0)]]
+    summary = summarise(rows)
+    table = summary["E"]
     assert table["x=1"]["methods"]["ours"]["mean"] == 60.0 and table["x=1"]["methods"]["ours"]["n"] == 2
     assert table["x=1"]["methods"]["ours"]["normalised"] == pytest.approx(50 / 90)
     assert table["x=1"]["expert_hurt"] and not table["nominal"]["expert_hurt"]
+    # ours 50/90 against BC 49/90, GAIL 51/90 and 0.9 × the ceiling's 55/90 = 49.5/90; none where the expert holds
+    assert table["x=1"]["targets"] == {"≥ BC": True, "≥ GAIL": False, "≥ 0.9 × ceiling": True}
+    assert table["nominal"]["targets"] == {}
+    row = "| ours' targets | — | ≥ BC met · ≥ GAIL missed · ≥ 0.9 × ceiling met |"
+    assert row in markdown_table(summary, label="t")
 
 
 def _square(x: int) -> dict[str, int]:

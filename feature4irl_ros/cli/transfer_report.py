@@ -2,7 +2,8 @@
 
 Per task and condition: each method's return (mean ± std over seeds of the 10-test-episode mean), the
 normalised score (return − random) / (expert nominal − random) with the random policy measured in
-that condition, and whether the expert's own return dropped by ≥ 20 % of |nominal|.
+that condition, and whether the expert's own return dropped by ≥ 20 % of |nominal|. Where it did, the
+targets of ours: normalised ours ≥ BC's, ≥ GAIL's and ≥ 0.9 × the ceiling's (only those whose methods ran).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 
 from feature4irl_ros.cli.transfer_cells import METHODS
 from feature4irl_ros.core.evaluation import normalised_score
-from feature4irl_ros.core.transfer import EXPERT_DROP, expert_drop
+from feature4irl_ros.core.transfer import CEILING_FRACTION, EXPERT_DROP, expert_drop
 
 Summary = dict[str, dict[str, dict[str, Any]]]
 
@@ -32,7 +33,7 @@ def condition_names(results: Sequence[Mapping[str, Any]], env_id: str) -> list[s
 
 def summarise(results: Sequence[Mapping[str, Any]]) -> Summary:
     """``{env: {condition: {"methods": {method: {mean, std, n, seeds, normalised, env_steps}}, "random",
-    "expert", "expert_drop", "expert_hurt"}}}``."""
+    "expert", "expert_drop", "expert_hurt", "targets"}}}`` (``targets``: :func:`targets_of`)."""
     table: Summary = {}
     for env_id in sorted({r["env_id"] for r in results}):
         rows = [r for r in results if r["env_id"] == env_id]
@@ -61,10 +62,27 @@ def summarise(results: Sequence[Mapping[str, Any]]) -> Summary:
             expert = methods.get("expert", {}).get("mean", float("nan"))
             drop = expert_drop(expert_nominal, expert) if np.isfinite(expert) and np.isfinite(expert_nominal) \
                 else None
+            hurt = drop is not None and drop >= EXPERT_DROP
             table.setdefault(env_id, {})[condition] = {
-                "methods": methods, "random": floor, "expert": expert, "expert_drop": drop,
-                "expert_hurt": drop is not None and drop >= EXPERT_DROP}
+                "methods": methods, "random": floor, "expert": expert, "expert_drop": drop, "expert_hurt": hurt,
+                "targets": targets_of(methods) if hurt else {}}
     return table
+
+
+# (method, fraction of its normalised score that ours must reach, label)
+TARGETS = (("bc", 1.0, "≥ BC"), ("gail", 1.0, "≥ GAIL"),
+           ("ceiling", CEILING_FRACTION, f"≥ {CEILING_FRACTION} × ceiling"))
+
+
+def targets_of(methods: Mapping[str, Mapping[str, Any]]) -> dict[str, bool]:
+    """Whether ours' mean normalised score reaches each target whose methods ran: ``{"≥ BC": True, ...}``."""
+    ours = methods.get("ours", {}).get("normalised")
+    met: dict[str, bool] = {}
+    for method, fraction, label in TARGETS:
+        other = methods.get(method, {}).get("normalised")
+        if ours is not None and other is not None and np.isfinite(ours) and np.isfinite(other):
+            met[label] = bool(ours >= fraction * other)
+    return met
 
 
 def _fmt(cell: Mapping[str, Any] | None) -> str:
@@ -93,7 +111,12 @@ def markdown_table(table: Summary, *, label: str) -> str:
             drop = conditions[c]["expert_drop"]
             drops.append("—" if drop is None else f"{100 * drop:+.0f} %" + (" (≥ 20 %)" if conditions[c]["expert_hurt"]
                                                                             else ""))
-        lines += ["| expert drop | " + " | ".join(drops) + " |", ""]
+        lines.append("| expert drop | " + " | ".join(drops) + " |")
+        targets = [" · ".join(f"{label} {'met' if ok else 'missed'}" for label, ok in conditions[c]["targets"].items())
+                   or "—" for c in names]
+        if any(conditions[c]["targets"] for c in names):
+            lines.append("| ours' targets | " + " | ".join(targets) + " |")
+        lines.append("")
     return "\n".join(lines)
 
 

@@ -40,6 +40,7 @@ from feature4irl_ros.errors import InputError
 # so the two differ only in their reward.
 _RETRAIN_MODEL, _RETRAIN_ENV = 101, 102
 EXPERT_DROP = 0.2  # a condition "hurts the expert" when its return falls by this fraction of |nominal|
+CEILING_FRACTION = 0.9  # issue 14's target where the expert is hurt: ours >= this x the ceiling (normalised)
 
 
 @dataclass(frozen=True)
