@@ -18,3 +18,7 @@ for c in LINK_MASS_2=3 LINK_LENGTH_1=2 LINK_MASS_1=2 LINK_MASS_1=3; do
   nice -n 5 .venv/bin/feature4irl transfer --env Acrobot-v1 --methods random expert ceiling --seeds 0 1 2 \
       --perturb "$c" --workers 1 --name acrobot-condition-probe/"${c/=/-}"
 done
+# Outcome (05:23-05:41 UTC, load ~2 beside the CartPole study): expert drop / mean normalised ceiling, seeds 0-2:
+# LINK_MASS_2=3 309 % / 0.42, LINK_LENGTH_1=2 86 % / 0.75, LINK_MASS_1=2 43 % / 0.93, LINK_MASS_1=3 68 % / 0.8985.
+# Qualifying: LINK_MASS_1=2 only (LINK_MASS_1=3 misses 0.9 by 0.0015 and is not run on, by the rule).
+# Next: bash results/acrobot-condition-probe/run-study.sh
