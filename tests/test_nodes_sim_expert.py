@@ -412,6 +412,17 @@ def test_learned_reward_follows_the_newest_weights_of_the_epochs_and_the_handed_
         epoch_pub.publish(weights(next_run, 1, stamp_s=200))  # a later run's first epoch replaces it
         assert graph.spin_until(lambda: "learned reward from epoch 1" in log.read_text(), 30), log.read_text()
         reward_after_a_step(next_run)
+        # a newer one whose features do not match is ignored and does not hide an older valid one after it
+        mismatched = weights([1.0, 2.0], 2, stamp_s=400)
+        mismatched.feature_names = ["s0", "s1^2"]
+        epoch_pub.publish(mismatched)
+        assert graph.spin_until(lambda: "ignored RewardWeights of epoch 2: features" in log.read_text(), 30), \
+            log.read_text()
+        reward_after_a_step(next_run)
+        late_valid = [2.0, 0.5, -1.0]
+        epoch_pub.publish(weights(late_valid, 4, stamp_s=300))
+        assert graph.spin_until(lambda: "learned reward from epoch 4" in log.read_text(), 30), log.read_text()
+        reward_after_a_step(late_valid)
     finally:
         rc = _stop(sim)
         graph.close()

@@ -20,6 +20,7 @@ Learned reward: the latest ``irl/feature_set`` and RewardWeights (all latched) g
 RewardWeights is the newest by header stamp of ``irl/reward_weights`` (each epoch's θ) and
 ``irl/learned_reward`` (the reward a finished run hands on; it wins a tie), so a late joiner that gets
 both latched messages in either order follows the handed-on reward, and a later run's epochs replace it.
+One whose features do not match the FeatureSet is ignored and does not count as newest.
 """
 
 from __future__ import annotations
@@ -126,6 +127,7 @@ class SimulatorNode(JobNode):
         self._theta: NDArray[np.float64] | None = None
         self._pending_weights: tuple[RewardWeights, bool] | None = None  # (message, handed on)
         self._newest_weights: tuple[int, bool] | None = None  # (stamp ns, handed on) of the newest one taken
+        self._applied_weights: tuple[int, bool] | None = None  # the same of the one the reward uses now
 
         self.episode = 0
         self.step = 0
@@ -361,11 +363,13 @@ class SimulatorNode(JobNode):
         matching = [f for f in variants if tuple(f.names) == names]
         if not matching or len(msg.weights) != len(names):
             self._pending_weights = None
+            self._newest_weights = self._applied_weights  # an older valid one arriving late still counts
             self.get_logger().error(
                 f"ignored {what}: features {list(names)} with {len(msg.weights)} "
                 f"weights do not match FeatureSet {msg.feature_set_id} ({', '.join(self.feature_set.names)})")
             return
         self._pending_weights = None
+        self._applied_weights = self._newest_weights
         self._reward_features = matching[0]
         self._theta = np.asarray(msg.weights, dtype=np.float64)
         source = "handed on" if handed_on else "from"
