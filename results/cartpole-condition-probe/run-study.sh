@@ -14,3 +14,8 @@ for c in tau=0.08 gravity=50; do
   $T --methods random expert ours ceiling bc gail --seeds 0 1 2 3 4 5 6 7
   $T --methods airl --seeds 0 1 2
 done
+# Outcome (2026-12-25: started in the twenty-fifth session, cut off by its machine's shutdown during tau=0.08's GAIL
+# seed 7; rerun 13:35-14:10 UTC, every finished cell reused, load ~2-3 beside the Acrobot study and a test run).
+# Normalised, seeds 0-7 (AIRL 0-2): tau=0.08 ours 1.00, ceiling 1.00, BC 0.02, GAIL 0.08, AIRL -0.00;
+# gravity=50 ours 0.98, ceiling 1.00, BC 0.08, GAIL 0.48, AIRL 0.06. Every target met in both.
+# Tables and per-seed returns: results/transfer-cartpole-tau-0.08/, results/transfer-cartpole-gravity-50/, docs/transfer.md.

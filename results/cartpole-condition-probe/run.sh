@@ -8,7 +8,8 @@
 #      mean normalised score is >= 0.9;
 #   3. the qualifying condition with the largest expert drop whose key is not `length` (length=0.75 is the study's
 #      already); if none, the qualifying `length` one with the largest drop. Only then do ours and the peers run on it
-#      (results/transfer-cartpole-second-condition/run.sh).
+#      (planned as results/transfer-cartpole-second-condition/run.sh; written as run-study.sh beside this script,
+#      which runs both qualifying conditions: see the outcome at the end).
 # Ours, BC and GAIL did not run on any candidate here.
 cd "$(dirname "$0")/../.." || exit 1
 out=results/cartpole-condition-probe
