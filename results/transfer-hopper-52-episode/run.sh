@@ -18,3 +18,6 @@ $T --methods bc gail --workers 2
 #   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 1 2 --budget 1000000 --name transfer-hopper-52-episode --methods gail --workers 1
 # 2026-12-22 (twentieth session): AIRL, seed 0 only (its generator and three 1e6-step retrains, about an hour here):
 #   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 0 --budget 1000000 --name transfer-hopper-52-episode --methods airl --workers 1
+# 2026-12-25 (twenty-sixth session): AIRL seeds 1-2 side by side (14:10-14:48 UTC, 2,227 and 2,296 s a cell, the machine
+# otherwise idle); over seeds 0-2 AIRL scores 0.15 / 0.04 / 0.31 (nominal / torso / friction):
+#   nice -n 5 .venv/bin/feature4irl transfer --env Hopper-v5 --seeds 1 2 --budget 1000000 --name transfer-hopper-52-episode --methods airl --workers 2
