@@ -37,6 +37,7 @@ for c in $qualifying; do
       --methods airl --seeds 0 1 2
 done
 # Outcome (2026-12-25: started in the twenty-fifth session, cut off by its machine's shutdown after seed 3's BC and
-# GAIL cells; rerun 13:35-13:53 UTC, every finished cell reused, load ~2-3 beside the CartPole study and a test run): qualifying LINK_MASS_1=2 only. Normalised,
-# seeds 0-4 (AIRL 0-2): ours 0.74, ceiling 0.93, BC 0.93, GAIL 0.87, AIRL 0.93; ours -500.0 on seed 3, -95.5 to
-# -113.5 on the others. Table and per-seed returns: results/transfer-acrobot-LINK_MASS_1-2/, docs/transfer.md.
+# GAIL cells; rerun 13:35-13:53 UTC, every finished cell reused, load ~2-3 beside the CartPole study and a test run):
+# qualifying LINK_MASS_1=2 only. Normalised, seeds 0-4 (AIRL 0-2): ours 0.74, ceiling 0.93, BC 0.93, GAIL 0.87,
+# AIRL 0.93; ours -500.0 on seed 3, -95.5 to -113.5 on the others.
+# Table and per-seed returns: results/transfer-acrobot-LINK_MASS_1-2/, docs/transfer.md.
