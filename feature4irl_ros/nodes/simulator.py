@@ -127,7 +127,7 @@ class SimulatorNode(JobNode):
         self._theta: NDArray[np.float64] | None = None
         self._pending_weights: tuple[RewardWeights, bool] | None = None  # (message, handed on)
         self._newest_weights: tuple[int, bool] | None = None  # (stamp ns, handed on) of the newest one taken
-        self._applied_weights: tuple[int, bool] | None = None  # the same of the one the reward uses now
+        self._applied_weights: tuple[int, bool] | None = None  # the same of the last one applied
 
         self.episode = 0
         self.step = 0
